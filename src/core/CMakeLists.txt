@@ -1,0 +1,9 @@
+add_library(dymslam_core
+  atomic_file.cc
+  logging.cc
+  pose.cc
+  profiler.cc
+  stereo_rig.cc
+)
+target_include_directories(dymslam_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(dymslam_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)
