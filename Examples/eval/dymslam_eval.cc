@@ -1,0 +1,64 @@
+// dymslam_eval GROUND_TRUTH_DIR RUN_OUTPUT_DIR [--json FILE] [--plot FILE.png]
+// Scores a DymSLAM run output directory against ground truth.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "dymslam/core/atomic_file.h"
+#include "dymslam/core/logging.h"
+#include "dymslam/eval/evaluate.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Evaluate a DymSLAM run against ground truth.\n\n"
+      "GROUND_TRUTH_DIR: a dev sequence (poses.txt, times.txt, optional objects.txt and masks/) or a\n"
+      "EuRoC sequence (mav0/state_groundtruth_estimate0/data.csv + mav0/cam0/sensor.yaml).\n"
+      "RUN_OUTPUT_DIR: camera_tum.txt (required), objects/<id>/trajectory_tum.txt and masks/%06d.png\n"
+      "(optional; missing parts give null metrics).\n\n"
+      "Camera metrics: ATE RMSE (SE(3)-aligned and unaligned), rotation RMSE, RPE per frame, path\n"
+      "length, KITTI t_rel/r_rel (paths >= 100 m). Object metrics per GT object: associated estimated\n"
+      "id (mask IoU, else trajectory distance), tracked fraction (frames with >= min-visible-px),\n"
+      "position/rotation RMSE after the constant object-frame offset, frame-to-frame motion error,\n"
+      "mean mask IoU. JSON keys: camera.ate_rmse_m, camera.rot_rmse_deg, camera.ate_rmse_unaligned_m,\n"
+      "camera.rpe_trans_rmse_m, camera.rpe_rot_rmse_deg, camera.path_length_m,\n"
+      "camera.ate_percent_of_path, camera.t_rel_percent, camera.r_rel_deg_per_100m,\n"
+      "objects.<gt_id>.{est_id, tracked_fraction, pos_rmse_m, rot_rmse_deg, motion_trans_rmse_m,\n"
+      "motion_rot_rmse_deg, mask_iou_mean, frames_visible}, false_objects."};
+  std::string gt_dir, run_dir, json_path, plot_path;
+  dymslam::EvalOptions opt;
+  bool quiet = false;
+  app.add_option("GROUND_TRUTH_DIR", gt_dir, "ground-truth directory")->required();
+  app.add_option("RUN_OUTPUT_DIR", run_dir, "run output directory")->required();
+  app.add_option("--json", json_path, "write the metrics as JSON to FILE");
+  app.add_option("--plot", plot_path, "write a PNG plot (top-down trajectories, error over time)");
+  app.add_option("--tolerance", opt.time_tolerance_s,
+                 "timestamp association tolerance in s (default: half the GT frame period)");
+  app.add_option("--min-visible-px", opt.min_visible_pixels,
+                 "visible pixels for a GT object frame to count in tracked_fraction")
+      ->capture_default_str();
+  app.add_option("--min-iou", opt.min_mask_iou, "run-level mask IoU needed to associate objects")
+      ->capture_default_str();
+  app.add_option("--max-assoc-dist", opt.max_assoc_dist_m,
+                 "max mean distance [m] for trajectory-based object association (no masks)")
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", quiet, "do not print the table");
+  CLI11_PARSE(app, argc, argv);
+
+  dymslam::Result<dymslam::EvalReport> report = dymslam::evaluateRun(gt_dir, run_dir, opt);
+  if (!report) {
+    std::fprintf(stderr, "dymslam_eval: error: %s\n", report.message().c_str());
+    return 1;
+  }
+  if (!quiet) std::cout << dymslam::formatReport(*report);
+  int rc = 0;
+  if (!json_path.empty()) {
+    dymslam::Status s = dymslam::writeFileAtomic(json_path, dymslam::reportToJson(*report));
+    if (!s) std::fprintf(stderr, "dymslam_eval: error: %s\n", s.message().c_str()), rc = 1;
+  }
+  if (!plot_path.empty()) {
+    dymslam::Status s = dymslam::writeReportPlot(*report, plot_path);
+    if (!s) std::fprintf(stderr, "dymslam_eval: error: %s\n", s.message().c_str()), rc = 1;
+  }
+  return rc;
+}

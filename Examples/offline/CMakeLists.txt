@@ -1,0 +1,2 @@
+add_executable(dymslam_offline dymslam_offline.cc)
+target_link_libraries(dymslam_offline PRIVATE dymslam_system dymslam_io dymslam_pipeline CLI11::CLI11)

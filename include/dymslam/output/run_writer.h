@@ -1,0 +1,78 @@
+// The run's output directory (the contract other tools read): trajectories
+// written as they are made (a line per frame, flushed), JSON reports replaced
+// atomically. See README "Outputs".
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/profiler.h"
+#include "dymslam/core/result.h"
+
+namespace dymslam {
+
+// A text file that is appended to and flushed line by line.
+class LineFile {
+ public:
+  static Result<std::unique_ptr<LineFile>> open(const std::string& path);
+  ~LineFile();
+  Status append(const std::string& line);  // adds '\n' and flushes
+  const std::string& path() const { return path_; }
+
+ private:
+  LineFile(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
+  std::FILE* f_;
+  std::string path_;
+};
+
+struct RunSummary {
+  std::uint64_t frames_total = 0;      // frames in the input
+  std::uint64_t frames_processed = 0;  // frames that reached tracking
+  std::uint64_t frames_skipped = 0;    // unreadable input frames skipped
+  std::uint64_t frames_dropped = 0;    // live mode: dropped because the system fell behind
+  std::uint64_t tracking_losses = 0;   // times tracking was lost (ok -> lost)
+  std::uint64_t frames_lost = 0;       // frames without a pose estimate
+  std::uint64_t maps = 0;              // maps in the Atlas (1 + restarts)
+  std::uint64_t objects = 0;           // moving objects found
+  double wall_s = 0;
+  bool interrupted = false;  // stopped by Ctrl-C / SIGTERM
+  std::string sequence;
+  std::string mode;  // "threaded" | "sequential" | "live"
+};
+
+class RunWriter {
+ public:
+  // Creates the output directory (error if it cannot be created or written).
+  static Result<std::unique_ptr<RunWriter>> create(const std::string& dir);
+
+  // Camera pose of one input frame (T_world_camera). `estimated` is false for a
+  // frame without an estimate (it then gets only its camera_kitti.txt line, the
+  // last pose repeated, to keep one line per input frame).
+  Status writeCameraPose(std::uint64_t frame, double timestamp, const SE3& T_world_camera,
+                         bool estimated);
+  // T_world_object of object `id` (>= 1) at one frame.
+  Status writeObjectPose(int id, double timestamp, const SE3& T_world_object);
+
+  Status writeTiming(const Profiler& profiler, const RunSummary& summary) const;
+  Status writeSummary(const RunSummary& summary) const;
+
+  const std::string& dir() const { return dir_; }
+
+ private:
+  explicit RunWriter(std::string dir) : dir_(std::move(dir)) {}
+  std::string dir_;
+  std::unique_ptr<LineFile> tum_, kitti_;
+  std::map<int, std::unique_ptr<LineFile>> objects_;
+  SE3 last_pose_ = SE3::Identity();
+};
+
+// JSON text of the timing report: per stage count/mean/median/p95/max ms,
+// frames/s, dropped frames.
+std::string timingJson(const Profiler& profiler, const RunSummary& summary);
+std::string summaryJson(const RunSummary& summary);
+
+}  // namespace dymslam

@@ -1,0 +1,77 @@
+// System: wires the pipeline stages and runs them threaded or sequentially.
+//
+//   input (StereoFrame) -> tracking -> output sink (trajectories as they come)
+//
+// Threaded mode: one thread per module, lock-free SPSC queues between them
+// (policy per edge: kBlock offline, kKeepNewest for the live input). Sequential
+// mode: the same modules spun in the caller's thread after every frame, so a run
+// is deterministic. Segmentation, local BA and dense fusion attach to the
+// tracking output as their issues land (see README "Architecture").
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/core/profiler.h"
+#include "dymslam/core/result.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/output/run_writer.h"
+#include "dymslam/pipeline/spsc_queue.h"
+#include "dymslam/tracking/tracker_params.h"
+
+namespace dymslam {
+
+struct SystemParams {
+  TrackerParams tracker;
+  std::size_t queue_capacity = 4;  // items per edge in threaded mode
+  // Reads the "System.*" keys and the tracker's keys; reports every bad value.
+  Status load(const cv::FileNode& root);
+  Status check() const;
+};
+
+// Reads the module parameters from a settings YAML (missing keys keep their
+// defaults); empty path = defaults.
+Result<SystemParams> loadSystemParams(const std::string& yaml_path);
+
+struct SystemOptions {
+  bool sequential = false;
+  QueuePolicy input_policy = QueuePolicy::kBlock;  // kKeepNewest for live cameras
+};
+
+// One input item: a frame, or the index/time of an input frame that could not be read.
+struct InputFrame {
+  StereoFrame frame;
+  bool skipped = false;
+};
+
+class System {
+ public:
+  System(const StereoRig& rig, SystemParams params, SystemOptions options, RunWriter* writer,
+         Profiler* profiler);
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  Status start();
+  // Hands one frame to the pipeline (threaded: enqueues, blocking or dropping by
+  // policy; sequential: processes it before returning). False once the pipeline
+  // has ended (a stage failed or a stop was requested): see finish().
+  bool feed(InputFrame&& input);
+  // End of input: drains every stage, joins the threads, returns the first failure.
+  Status finish();
+  // Ends now (Ctrl-C): stops the stages; what was written stays written.
+  void stop();
+
+  // Counters so far (frames processed, dropped, tracking losses).
+  RunSummary summary() const;
+  std::uint64_t framesWritten() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dymslam

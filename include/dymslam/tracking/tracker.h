@@ -1,0 +1,74 @@
+// Stereo visual odometry front-end: features, stereo matching, association with
+// the previous frame, robust pose against a small local map of track points.
+// Not thread-safe (one Tracker per pipeline thread); deterministic.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "dymslam/core/profiler.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/tracking/tracker_params.h"
+#include "dymslam/tracking/types.h"
+
+namespace dymslam {
+
+class FeatureExtractor;
+
+class Tracker {
+ public:
+  // `rig` and `params` should have passed check(); the profiler (may be null) gets the
+  // stages track.features, track.stereo, track.temporal, track.pose, track.total.
+  Tracker(const StereoRig& rig, TrackerParams params, Profiler* profiler = nullptr);
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // Input colour (BGR) or gray, size of the rig. Never throws on blank/black images:
+  // such frames are kLost and keep the constant-velocity prediction.
+  TrackedFrame track(const StereoFrame& frame);
+
+  // Feedback from segmentation: label per track_id (0 = static). Tracks with a non-zero
+  // label are not used for the pose from then on; a label of 0 clears an earlier one.
+  void setStaticLabels(const std::map<long, int>& labels);
+
+  const TrackerParams& params() const { return params_; }
+  std::size_t mapSize() const { return map_.size(); }
+
+ private:
+  struct MapPoint {
+    Eigen::Vector3d p_world;
+    double weight = 0;        // sum of fusion weights
+    int n_inlier = 0;
+    int outlier_streak = 0;
+    std::uint64_t last_seen = 0;
+    std::array<std::uint8_t, 32> descriptor;  // latest descriptor
+  };
+
+  void extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out);
+  void associateTemporal(const SE3& T_cur_prev_pred, TrackedFrame* out);
+  bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
+  int searchLocalMap(const SE3& T_cw, TrackedFrame* out);
+  void updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out);
+
+  StereoRig rig_;
+  TrackerParams params_;
+  Profiler* profiler_;
+  std::unique_ptr<FeatureExtractor> extractor_;
+
+  bool has_prev_ = false;
+  TrackedFrame prev_;
+  SE3 T_cw_prev_ = SE3::Identity();     // camera <- world of the previous frame
+  SE3 velocity_ = SE3::Identity();      // T_cur_prev of the last step
+  std::unordered_map<long, MapPoint> map_;
+  std::map<long, int> labels_;
+  long next_track_id_ = 0;
+  int frames_since_kf_ = 0;
+  int kf_tracked_ = 0;
+};
+
+}  // namespace dymslam

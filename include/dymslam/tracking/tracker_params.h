@@ -1,0 +1,64 @@
+// Parameters of the stereo tracking front-end (visual odometry).
+#pragma once
+
+#include <cstdint>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/core/result.h"
+
+namespace dymslam {
+
+struct TrackerParams {
+  // --- features (FAST corners bucketed on a grid, upright ORB descriptors) ---
+  int n_features = 1200;       // target number of features per image
+  int grid_cols = 16;          // bucketing grid
+  int grid_rows = 9;
+  int fast_threshold = 20;     // strong corners; weaker ones fill cells that lack strong ones
+  int fast_min_threshold = 7;  // weakest corner FAST detects
+  int border = 20;             // pixels kept free at the image border (>= ORB patch radius)
+
+  // --- stereo matching along rows ---
+  double stereo_row_band = 2.0;      // |v_left - v_right| tolerance (px)
+  int stereo_max_hamming = 60;       // descriptor distance threshold
+  double stereo_ratio = 0.9;         // best / second best (0 disables)
+  int stereo_sad_half_window = 5;    // SAD patch = (2w+1)^2
+  int stereo_sad_search = 4;         // +- px around the descriptor match
+  double min_depth = 0.3;            // metres
+  double max_depth = 40.0;           // metres
+
+  // --- temporal association with the previous frame ---
+  double temporal_radius = 16.0;     // search radius around the predicted position (px)
+  int temporal_max_hamming = 60;
+  double temporal_ratio = 0.85;      // best / second best (0 disables)
+  double far_depth = 20.0;           // depth assumed for predicting features without depth
+
+  // --- local map (points of live and recently lost tracks) ---
+  int map_keep_frames = 15;          // a point unseen for this many frames is dropped
+  double map_search_radius = 6.0;    // projection search radius for recovering lost tracks (px)
+  int map_max_hamming = 50;
+  bool fuse_observations = true;     // refine map points from later inlier observations
+  int max_outlier_streak = 3;        // map point dropped after this many consecutive outlier frames
+
+  // --- pose estimation ---
+  int ransac_iterations = 150;
+  double ransac_sigma_px = 1.0;      // measurement sigma; inliers: chi2(3 dof) < 7.81 sigma^2
+  double robust_scale = 2.0;         // Huber threshold (in sigmas) of the refinement
+  int refine_rounds = 4;             // (Gauss-Newton, reclassify inliers) rounds
+  int refine_iterations = 8;         // Gauss-Newton iterations per round
+  int min_inliers = 15;              // fewer: the frame is kLost
+  std::uint32_t seed = 12345;        // RANSAC seed (per frame: seed + frame index)
+
+  // --- keyframes ---
+  double kf_min_tracked_ratio = 0.6; // keyframe when tracked map points < ratio * last keyframe's
+  int kf_max_frames = 8;             // or when this many frames passed
+  int kf_min_points = 80;            // or when fewer map points are tracked
+
+  // Reads "Tracker.<name>" keys that are present in `node` (the root of a settings file);
+  // reports every bad value at once. Unknown keys are ignored.
+  Status load(const cv::FileNode& node);
+  // Checks every value; the message names every bad one.
+  Status check() const;
+};
+
+}  // namespace dymslam

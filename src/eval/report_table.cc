@@ -1,0 +1,70 @@
+#include <cstdio>
+#include <sstream>
+
+#include "dymslam/eval/evaluate.h"
+
+namespace dymslam {
+
+namespace {
+template <class T>
+std::string fmt(const std::optional<T>& v, const char* f = "%.4f") {
+  if (!v) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), f, static_cast<double>(*v));
+  return buf;
+}
+std::string row(const std::string& name, const std::string& value) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "  %-34s %s\n", name.c_str(), value.c_str());
+  return buf;
+}
+}  // namespace
+
+std::string formatReport(const EvalReport& r) {
+  const CameraResult& c = r.camera;
+  std::ostringstream s;
+  s << "Ground truth: " << r.gt_dir << " (" << r.gt_kind << ")\nRun:          " << r.run_dir
+    << "\n\nCamera (" << c.matched << " of " << c.gt_frames << " GT frames matched, "
+    << c.est_poses << " estimated poses, tolerance " << fmt(std::optional<double>(r.time_tolerance_s), "%.4f")
+    << " s)\n";
+  s << row("ATE RMSE, SE(3)-aligned [m]", fmt(c.ate_rmse_m))
+    << row("ATE RMSE, unaligned [m]", fmt(c.ate_rmse_unaligned_m))
+    << row("rotation RMSE, aligned [deg]", fmt(c.rot_rmse_deg, "%.3f"))
+    << row("rotation RMSE, unaligned [deg]", fmt(c.rot_rmse_unaligned_deg, "%.3f"))
+    << row("Sim(3) scale", fmt(c.sim3_scale, "%.4f"))
+    << row("RPE translation RMSE [m/frame]", fmt(c.rpe_trans_rmse_m))
+    << row("RPE rotation RMSE [deg/frame]", fmt(c.rpe_rot_rmse_deg, "%.3f"))
+    << row("path length [m]", fmt(std::optional<double>(c.path_length_m), "%.2f"))
+    << row("ATE / path length [%]", fmt(c.ate_percent_of_path, "%.3f"))
+    << row("KITTI t_rel [%]", fmt(c.t_rel_percent, "%.3f"))
+    << row("KITTI r_rel [deg/100m]", fmt(c.r_rel_deg_per_100m, "%.3f"))
+    << row("GT frames without estimate", std::to_string(c.gt_frames_without_estimate));
+  if (!r.objects.empty()) {
+    s << "\nObjects (run " << (r.run_has_masks ? "has" : "has no") << " masks, "
+      << (r.run_has_objects ? "has" : "has no") << " object trajectories)\n";
+    char buf[256];
+    std::snprintf(buf, sizeof(buf), "  %5s %6s %7s %8s %9s %8s %9s %9s %8s\n", "gt_id", "est_id",
+                  "visible", "tracked", "pos[m]", "rot[deg]", "mot_t[m]", "mot_r[deg]", "IoU");
+    s << buf;
+    for (const auto& o : r.objects) {
+      std::snprintf(buf, sizeof(buf), "  %5d %6s %7d %8s %9s %8s %9s %9s %8s\n", o.gt_id,
+                    o.est_id ? std::to_string(*o.est_id).c_str() : "-", o.frames_visible,
+                    fmt(o.tracked_fraction, "%.3f").c_str(), fmt(o.pos_rmse_m).c_str(),
+                    fmt(o.rot_rmse_deg, "%.3f").c_str(), fmt(o.motion_trans_rmse_m).c_str(),
+                    fmt(o.motion_rot_rmse_deg, "%.3f").c_str(), fmt(o.mask_iou_mean, "%.3f").c_str());
+      s << buf;
+    }
+    s << "  (tracked = fraction of frames with >= min visible pixels that have an estimate)\n";
+  }
+  s << "\nEstimated objects: " << r.estimated_ids.size() << ", false (no GT match): "
+    << r.false_objects.size();
+  if (!r.false_objects.empty()) {
+    s << " [";
+    for (size_t i = 0; i < r.false_objects.size(); ++i) s << (i ? " " : "") << r.false_objects[i];
+    s << "]";
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace dymslam

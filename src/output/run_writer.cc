@@ -1,0 +1,110 @@
+#include "dymslam/output/run_writer.h"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "dymslam/core/atomic_file.h"
+#include "dymslam/trajectory/kitti.h"
+#include "dymslam/trajectory/tum.h"
+
+namespace dymslam {
+
+Result<std::unique_ptr<LineFile>> LineFile::open(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return Error{"cannot write '" + path + "': " + std::strerror(errno)};
+  return std::unique_ptr<LineFile>(new LineFile(f, path));
+}
+
+LineFile::~LineFile() {
+  if (f_) std::fclose(f_);
+}
+
+Status LineFile::append(const std::string& line) {
+  if (std::fputs(line.c_str(), f_) < 0 || std::fputc('\n', f_) == EOF || std::fflush(f_) != 0)
+    return Error{"cannot write '" + path_ + "': " + std::strerror(errno)};
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<RunWriter>> RunWriter::create(const std::string& dir) {
+  Status s = makeDirs(dir);
+  if (!s) return Error{s.message()};
+  std::unique_ptr<RunWriter> w(new RunWriter(dir));
+  auto tum = LineFile::open(dir + "/camera_tum.txt");
+  if (!tum) return tum.error();
+  auto kitti = LineFile::open(dir + "/camera_kitti.txt");
+  if (!kitti) return kitti.error();
+  w->tum_ = std::move(tum.value());
+  w->kitti_ = std::move(kitti.value());
+  return w;
+}
+
+Status RunWriter::writeCameraPose(std::uint64_t frame, double timestamp, const SE3& T, bool estimated) {
+  (void)frame;
+  if (estimated) {
+    last_pose_ = T;
+    Status s = tum_->append(formatTumLine(timestamp, T));
+    if (!s) return s;
+  }
+  return kitti_->append(formatKittiLine(last_pose_));
+}
+
+Status RunWriter::writeObjectPose(int id, double timestamp, const SE3& T) {
+  if (id < 1) return Error{"object ids start at 1 (got " + std::to_string(id) + ")"};
+  auto it = objects_.find(id);
+  if (it == objects_.end()) {
+    const std::string d = dir_ + "/objects/" + std::to_string(id);
+    Status s = makeDirs(d);
+    if (!s) return s;
+    auto f = LineFile::open(d + "/trajectory_tum.txt");
+    if (!f) return f.error();
+    it = objects_.emplace(id, std::move(f.value())).first;
+  }
+  return it->second->append(formatTumLine(timestamp, T));
+}
+
+std::string timingJson(const Profiler& profiler, const RunSummary& summary) {
+  nlohmann::ordered_json j;
+  nlohmann::ordered_json stages = nlohmann::ordered_json::object();
+  for (const auto& [name, st] : profiler.all()) {
+    stages[name] = {{"count", st.count},         {"mean_ms", st.mean_ms}, {"median_ms", st.median_ms},
+                    {"p95_ms", st.p95_ms},       {"max_ms", st.max_ms},   {"total_ms", st.total_ms}};
+  }
+  j["mode"] = summary.mode;
+  j["frames_processed"] = summary.frames_processed;
+  j["frames_dropped"] = summary.frames_dropped;
+  j["frames_skipped"] = summary.frames_skipped;
+  j["wall_s"] = summary.wall_s;
+  j["fps"] = summary.wall_s > 0 ? static_cast<double>(summary.frames_processed) / summary.wall_s : 0.0;
+  j["stages"] = stages;
+  return j.dump(2) + "\n";
+}
+
+std::string summaryJson(const RunSummary& s) {
+  nlohmann::ordered_json j;
+  j["sequence"] = s.sequence;
+  j["mode"] = s.mode;
+  j["frames"] = s.frames_total;
+  j["frames_processed"] = s.frames_processed;
+  j["frames_skipped"] = s.frames_skipped;
+  j["frames_dropped"] = s.frames_dropped;
+  j["objects"] = s.objects;
+  j["tracking_losses"] = s.tracking_losses;
+  j["frames_lost"] = s.frames_lost;
+  j["maps"] = s.maps;
+  j["wall_s"] = s.wall_s;
+  j["interrupted"] = s.interrupted;
+  return j.dump(2) + "\n";
+}
+
+Status RunWriter::writeTiming(const Profiler& profiler, const RunSummary& summary) const {
+  return writeFileAtomic(dir_ + "/timing.json", timingJson(profiler, summary));
+}
+
+Status RunWriter::writeSummary(const RunSummary& summary) const {
+  return writeFileAtomic(dir_ + "/summary.json", summaryJson(summary));
+}
+
+}  // namespace dymslam

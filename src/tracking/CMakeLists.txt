@@ -1,0 +1,8 @@
+add_library(dymslam_tracking
+  features.cc
+  pose_solver.cc
+  stereo_matcher.cc
+  tracker.cc
+  tracker_params.cc
+)
+target_link_libraries(dymslam_tracking PUBLIC dymslam_core opencv_features2d opencv_calib3d opencv_imgproc Eigen3::Eigen)

@@ -1,0 +1,108 @@
+#include "dymslam/tracking/stereo_matcher.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+
+#include "dymslam/tracking/features.h"
+
+namespace dymslam {
+
+bool refineDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v,
+                        int u_right_guess, int half_window, int search, float* u_right) {
+  const int w = half_window;
+  if (v - w < 0 || v + w >= left_gray.rows || u_left - w < 0 || u_left + w >= left_gray.cols) return false;
+  if (u_right_guess - search - w - 1 < 0 || u_right_guess + search + w + 1 >= right_gray.cols) return false;
+  const int n = (2 * w + 1) * (2 * w + 1);
+
+  int sum_l = 0;
+  for (int y = -w; y <= w; ++y) {
+    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y);
+    for (int x = -w; x <= w; ++x) sum_l += pl[u_left + x];
+  }
+  // Zero-mean SAD, scaled by n to stay in integers.
+  const int span = 2 * search + 1;
+  int cost[64];
+  for (int k = 0; k < span; ++k) {
+    const int ur = u_right_guess - search + k;
+    int sum_r = 0;
+    for (int y = -w; y <= w; ++y) {
+      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
+      for (int x = -w; x <= w; ++x) sum_r += pr[ur + x];
+    }
+    const int dm = sum_l - sum_r;  // n * (mean_l - mean_r)
+    int sad = 0;
+    for (int y = -w; y <= w; ++y) {
+      const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
+      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + ur;
+      for (int x = -w; x <= w; ++x) sad += std::abs(n * (pl[x] - pr[x]) - dm);
+    }
+    cost[k] = sad;
+  }
+  int best = 0;
+  for (int k = 1; k < span; ++k)
+    if (cost[k] < cost[best]) best = k;
+  if (best == 0 || best == span - 1) return false;
+  const double c1 = cost[best - 1], c2 = cost[best], c3 = cost[best + 1];
+  const double denom = 2.0 * (c1 + c3 - 2.0 * c2);
+  double delta = denom > 0 ? (c1 - c3) / denom : 0.0;
+  if (delta < -1 || delta > 1) return false;
+  *u_right = static_cast<float>(u_right_guess - search + best + delta);
+  return true;
+}
+
+std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gray,
+                               const std::vector<cv::KeyPoint>& kps_left, const cv::Mat& desc_left,
+                               const std::vector<cv::KeyPoint>& kps_right, const cv::Mat& desc_right,
+                               const StereoRig& rig, const TrackerParams& params) {
+  std::vector<float> u_right(kps_left.size(), -1.f);
+  if (kps_left.empty() || kps_right.empty() || left_gray.empty() || right_gray.empty()) return u_right;
+  const int rows = left_gray.rows;
+  // Row index of the right keypoints, widened by the band.
+  std::vector<std::vector<int>> by_row(rows);
+  for (int j = 0; j < static_cast<int>(kps_right.size()); ++j) {
+    const float vr = kps_right[j].pt.y;
+    const int r0 = std::max(0, static_cast<int>(std::floor(vr - params.stereo_row_band)));
+    const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(vr + params.stereo_row_band)));
+    for (int r = r0; r <= r1; ++r) by_row[r].push_back(j);
+  }
+  const double bf = rig.bf();
+  const double d_min = bf / params.max_depth;
+  const double d_max = bf / params.min_depth;
+
+  for (int i = 0; i < static_cast<int>(kps_left.size()); ++i) {
+    const cv::KeyPoint& kl = kps_left[i];
+    const int row = static_cast<int>(std::lround(kl.pt.y));
+    if (row < 0 || row >= rows) continue;
+    const std::uint8_t* dl = desc_left.ptr<std::uint8_t>(i);
+    int best = INT_MAX, second = INT_MAX, best_j = -1;
+    for (int j : by_row[row]) {
+      const cv::KeyPoint& kr = kps_right[j];
+      if (std::abs(kr.pt.y - kl.pt.y) > params.stereo_row_band) continue;
+      const double d = kl.pt.x - kr.pt.x;
+      if (d < d_min - 1.0 || d > d_max) continue;
+      const int dist = hammingDistance(dl, desc_right.ptr<std::uint8_t>(j));
+      if (dist < best) {
+        second = best;
+        best = dist;
+        best_j = j;
+      } else if (dist < second) {
+        second = dist;
+      }
+    }
+    if (best_j < 0 || best > params.stereo_max_hamming) continue;
+    if (params.stereo_ratio > 0 && second != INT_MAX && best > params.stereo_ratio * second) continue;
+    float ur;
+    if (!refineDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+                            static_cast<int>(std::lround(kps_right[best_j].pt.x)), params.stereo_sad_half_window,
+                            params.stereo_sad_search, &ur))
+      continue;
+    const double disp = kl.pt.x - ur;
+    if (disp < d_min || disp > d_max || disp <= 0) continue;
+    u_right[i] = ur;
+  }
+  return u_right;
+}
+
+}  // namespace dymslam

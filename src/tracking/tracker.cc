@@ -1,0 +1,351 @@
+#include "dymslam/tracking/tracker.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "dymslam/tracking/features.h"
+#include "dymslam/tracking/pose_solver.h"
+#include "dymslam/tracking/stereo_matcher.h"
+
+namespace dymslam {
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::kInit: return "init";
+    case TrackingState::kOk: return "ok";
+    case TrackingState::kLost: return "lost";
+    case TrackingState::kRelocalised: return "relocalised";
+  }
+  return "?";
+}
+
+namespace {
+
+// Buckets feature indices by pixel for radius queries.
+class FeatureGrid {
+ public:
+  FeatureGrid(const std::vector<Feature>& f, int width, int height, int cell)
+      : cell_(cell), cols_((width + cell - 1) / cell), rows_((height + cell - 1) / cell), cells_(cols_ * rows_) {
+    for (int i = 0; i < static_cast<int>(f.size()); ++i) {
+      const int cx = std::clamp(static_cast<int>(f[i].kp.pt.x) / cell_, 0, cols_ - 1);
+      const int cy = std::clamp(static_cast<int>(f[i].kp.pt.y) / cell_, 0, rows_ - 1);
+      cells_[cy * cols_ + cx].push_back(i);
+    }
+  }
+  template <class Fn>
+  void forEachNear(double u, double v, double r, Fn fn) const {
+    const int x0 = std::max(0, static_cast<int>(std::floor((u - r) / cell_)));
+    const int x1 = std::min(cols_ - 1, static_cast<int>(std::floor((u + r) / cell_)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((v - r) / cell_)));
+    const int y1 = std::min(rows_ - 1, static_cast<int>(std::floor((v + r) / cell_)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (int i : cells_[y * cols_ + x]) fn(i);
+  }
+
+ private:
+  int cell_, cols_, rows_;
+  std::vector<std::vector<int>> cells_;
+};
+
+cv::Mat toGray(const cv::Mat& img) {
+  if (img.empty()) return cv::Mat();
+  cv::Mat g;
+  if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  else if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
+  else g = img;
+  if (g.depth() != CV_8U) g.convertTo(g, CV_8U);
+  return g;
+}
+
+}  // namespace
+
+Tracker::Tracker(const StereoRig& rig, TrackerParams params, Profiler* profiler)
+    : rig_(rig), params_(std::move(params)), profiler_(profiler),
+      extractor_(std::make_unique<FeatureExtractor>(params_)) {}
+
+Tracker::~Tracker() = default;
+
+void Tracker::setStaticLabels(const std::map<long, int>& labels) {
+  for (const auto& [id, label] : labels) {
+    if (label == 0) labels_.erase(id);
+    else labels_[id] = label;
+  }
+}
+
+void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out) {
+  std::vector<cv::KeyPoint> kl, kr;
+  cv::Mat dl, dr;
+  cv::Mat right_gray;
+  {
+    ScopedTimer t(profiler_, "track.features");
+    out->left_gray = toGray(left);
+    right_gray = toGray(right);
+    extractor_->extract(out->left_gray, &kl, &dl);
+    if (!right_gray.empty() && right_gray.size() == out->left_gray.size()) extractor_->extract(right_gray, &kr, &dr);
+  }
+  ScopedTimer t(profiler_, "track.stereo");
+  std::vector<float> ur;
+  if (!kr.empty()) ur = matchStereo(out->left_gray, right_gray, kl, dl, kr, dr, rig_, params_);
+  out->features.resize(kl.size());
+  out->descriptors = dl;
+  const double bf = rig_.bf();
+  for (std::size_t i = 0; i < kl.size(); ++i) {
+    Feature& f = out->features[i];
+    f.kp = kl[i];
+    if (!ur.empty() && ur[i] >= 0) {
+      const double disp = kl[i].pt.x - ur[i];
+      const double z = bf / disp;
+      f.u_right = ur[i];
+      f.depth = static_cast<float>(z);
+      f.p_cur << (kl[i].pt.x - rig_.cx) * z / rig_.fx, (kl[i].pt.y - rig_.cy) * z / rig_.fy, z;
+    }
+  }
+}
+
+void Tracker::associateTemporal(const SE3& T_cur_prev, TrackedFrame* out) {
+  std::vector<Feature>& cur = out->features;
+  const int n_cur = static_cast<int>(cur.size());
+  std::vector<int> best_dist(n_cur, INT_MAX), best_prev(n_cur, -1);
+  if (has_prev_ && !prev_.features.empty() && n_cur > 0) {
+    FeatureGrid grid(cur, rig_.width, rig_.height, 16);
+    const double r = params_.temporal_radius, r2 = r * r;
+    for (int j = 0; j < static_cast<int>(prev_.features.size()); ++j) {
+      const Feature& pf = prev_.features[j];
+      Eigen::Vector3d p_prev = pf.hasDepth() ? pf.p_cur
+                                             : Eigen::Vector3d((pf.kp.pt.x - rig_.cx) / rig_.fx * params_.far_depth,
+                                                               (pf.kp.pt.y - rig_.cy) / rig_.fy * params_.far_depth,
+                                                               params_.far_depth);
+      Eigen::Vector3d uvr;
+      if (!projectStereo(rig_, T_cur_prev * p_prev, &uvr)) continue;
+      const std::uint8_t* dp = prev_.descriptors.ptr<std::uint8_t>(j);
+      int best = INT_MAX, second = INT_MAX, bi = -1;
+      grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
+        const double du = cur[i].kp.pt.x - uvr.x(), dv = cur[i].kp.pt.y - uvr.y();
+        if (du * du + dv * dv > r2) return;
+        const int d = hammingDistance(dp, out->descriptors.ptr<std::uint8_t>(i));
+        if (d < best) {
+          second = best;
+          best = d;
+          bi = i;
+        } else if (d < second) {
+          second = d;
+        }
+      });
+      if (bi < 0 || best > params_.temporal_max_hamming) continue;
+      if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
+      if (best < best_dist[bi]) {
+        best_dist[bi] = best;
+        best_prev[bi] = j;
+      }
+    }
+  }
+  for (int i = 0; i < n_cur; ++i) {
+    Feature& f = cur[i];
+    const int j = best_prev[i];
+    if (j >= 0) {
+      const Feature& pf = prev_.features[j];
+      f.has_prev = true;
+      f.prev_index = j;
+      f.uv_prev = pf.kp.pt;
+      f.prev_has_depth = pf.hasDepth();
+      if (pf.hasDepth()) f.p_prev = pf.p_cur;
+      f.track_id = pf.track_id;
+    } else {
+      f.track_id = next_track_id_++;
+    }
+    auto it = labels_.find(f.track_id);
+    f.label = it == labels_.end() ? 0 : it->second;
+  }
+}
+
+bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw) {
+  std::vector<PoseObservation> obs;
+  std::vector<int> feat_of_obs;
+  obs.reserve(out->features.size());
+  for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
+    Feature& f = out->features[i];
+    f.inlier = false;
+    if (f.label != 0) continue;
+    auto it = map_.find(f.track_id);
+    if (it == map_.end()) continue;
+    PoseObservation o;
+    o.p_ref = it->second.p_world;
+    o.u = f.kp.pt.x;
+    o.v = f.kp.pt.y;
+    o.ur = f.u_right >= 0 ? f.u_right : -1.0;
+    o.weight = 1.0 + 0.2 * std::min(it->second.n_inlier, 10);
+    obs.push_back(o);
+    feat_of_obs.push_back(i);
+  }
+  PoseSolverOptions opt;
+  opt.ransac_iterations = params_.ransac_iterations;
+  opt.sigma_px = params_.ransac_sigma_px;
+  opt.robust_scale = params_.robust_scale;
+  opt.refine_rounds = params_.refine_rounds;
+  opt.refine_iterations = params_.refine_iterations;
+  opt.min_inliers = params_.min_inliers;
+  opt.seed = params_.seed + static_cast<std::uint32_t>(out->index);
+  if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
+  PoseEstimate est = ransac ? estimatePose(rig_, obs, opt, &T_cw_pred) : refinePose(rig_, obs, T_cw_pred, opt);
+  if (!est.ok) return false;
+  for (std::size_t k = 0; k < obs.size(); ++k) out->features[feat_of_obs[k]].inlier = est.inliers[k] != 0;
+  out->n_inliers = est.n_inliers;
+  *T_cw = est.T_cam_ref;
+  return true;
+}
+
+int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
+  std::vector<Feature>& cur = out->features;
+  if (cur.empty() || params_.map_search_radius <= 0) return 0;
+  // Map points not observed in this frame.
+  std::unordered_map<long, int> seen;
+  for (int i = 0; i < static_cast<int>(cur.size()); ++i) seen.emplace(cur[i].track_id, i);
+  std::vector<long> ids;
+  for (const auto& [id, mp] : map_)
+    if (!seen.count(id) && !labels_.count(id)) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());  // deterministic order
+  FeatureGrid grid(cur, rig_.width, rig_.height, 16);
+  const double r = params_.map_search_radius, r2 = r * r;
+  std::vector<int> best_dist(cur.size(), INT_MAX);
+  std::vector<long> best_id(cur.size(), -1);
+  for (long id : ids) {
+    const MapPoint& mp = map_.at(id);
+    Eigen::Vector3d uvr;
+    if (!projectStereo(rig_, T_cw * mp.p_world, &uvr)) continue;
+    if (uvr.x() < 0 || uvr.y() < 0 || uvr.x() >= rig_.width || uvr.y() >= rig_.height) continue;
+    int best = INT_MAX, second = INT_MAX, bi = -1;
+    grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
+      const Feature& f = cur[i];
+      if (f.has_prev || map_.count(f.track_id)) return;  // already on a track with a map point
+      const double du = f.kp.pt.x - uvr.x(), dv = f.kp.pt.y - uvr.y();
+      if (du * du + dv * dv > r2) return;
+      if (f.u_right >= 0 && std::abs(f.u_right - uvr.z()) > 2 * r) return;
+      const int d = hammingDistance(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i));
+      if (d < best) {
+        second = best;
+        best = d;
+        bi = i;
+      } else if (d < second) {
+        second = d;
+      }
+    });
+    if (bi < 0 || best > params_.map_max_hamming) continue;
+    if (second != INT_MAX && best > 0.9 * second) continue;
+    if (best < best_dist[bi]) {
+      best_dist[bi] = best;
+      best_id[bi] = id;
+    }
+  }
+  int n = 0;
+  for (std::size_t i = 0; i < cur.size(); ++i) {
+    if (best_id[i] < 0) continue;
+    cur[i].track_id = best_id[i];
+    ++n;
+  }
+  return n;
+}
+
+void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
+  const SE3 T_wc = T_cw.inverse();
+  const double bf = rig_.bf();
+  for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
+    const Feature& f = out->features[i];
+    auto it = map_.find(f.track_id);
+    if (it != map_.end()) {
+      MapPoint& mp = it->second;
+      mp.last_seen = out->index;
+      std::memcpy(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i), 32);
+      if (f.inlier) {
+        ++mp.n_inlier;
+        mp.outlier_streak = 0;
+        if (params_.fuse_observations && f.hasDepth()) {
+          const double disp = bf / f.depth;
+          const double w = disp * disp * disp * disp;
+          mp.p_world = (mp.weight * mp.p_world + w * (T_wc * f.p_cur)) / (mp.weight + w);
+          mp.weight += w;
+        }
+      } else if (f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
+        map_.erase(it);
+      }
+    } else if (keyframe && f.hasDepth() && f.label == 0) {
+      MapPoint mp;
+      mp.p_world = T_wc * f.p_cur;
+      const double disp = bf / f.depth;
+      mp.weight = disp * disp * disp * disp;
+      mp.last_seen = out->index;
+      std::memcpy(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i), 32);
+      map_.emplace(f.track_id, mp);
+    }
+  }
+  for (auto it = map_.begin(); it != map_.end();) {
+    if (out->index > it->second.last_seen + static_cast<std::uint64_t>(params_.map_keep_frames) ||
+        labels_.count(it->first))
+      it = map_.erase(it);
+    else
+      ++it;
+  }
+}
+
+TrackedFrame Tracker::track(const StereoFrame& frame) {
+  ScopedTimer total(profiler_, "track.total");
+  TrackedFrame out;
+  out.index = frame.index;
+  out.timestamp = frame.timestamp;
+  extractAndMatchStereo(frame.left, frame.right, &out);
+
+  const SE3 T_cw_pred = has_prev_ ? velocity_ * T_cw_prev_ : SE3::Identity();
+  {
+    ScopedTimer t(profiler_, "track.temporal");
+    associateTemporal(velocity_, &out);
+  }
+  ScopedTimer t(profiler_, "track.pose");
+  SE3 T_cw = T_cw_pred;
+  bool ok = false;
+  if (!has_prev_) {
+    out.state = TrackingState::kInit;
+    ok = true;
+  } else if (estimateAndRefine(T_cw_pred, true, &out, &T_cw)) {
+    ok = true;
+    out.state = TrackingState::kOk;
+    if (searchLocalMap(T_cw, &out) > 0) {
+      SE3 T_refined = T_cw;
+      if (estimateAndRefine(T_cw, false, &out, &T_refined)) T_cw = T_refined;
+    }
+  } else {
+    out.state = TrackingState::kLost;
+    T_cw = T_cw_pred;
+    out.n_inliers = 0;
+    for (auto& f : out.features) f.inlier = false;
+  }
+
+  int n_tracked = 0;
+  for (const auto& f : out.features)
+    if (f.inlier) ++n_tracked;
+  ++frames_since_kf_;
+  bool kf = !has_prev_ || !ok || frames_since_kf_ >= params_.kf_max_frames || n_tracked < params_.kf_min_points ||
+            n_tracked < params_.kf_min_tracked_ratio * kf_tracked_;
+  if (out.features.empty()) kf = false;
+  out.is_keyframe = kf;
+  updateMap(T_cw, kf, &out);
+  if (kf) {
+    frames_since_kf_ = 0;
+    int n_map = 0;
+    for (const auto& f : out.features)
+      if (map_.count(f.track_id)) ++n_map;
+    kf_tracked_ = n_map;
+  }
+
+  if (has_prev_ && ok) velocity_ = T_cw * T_cw_prev_.inverse();
+  T_cw_prev_ = T_cw;
+  out.T_world_camera = T_cw.inverse();
+  prev_ = out;
+  has_prev_ = true;
+  return out;
+}
+
+}  // namespace dymslam

@@ -1,0 +1,154 @@
+#include "dymslam/tracking/tracker_params.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace dymslam {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(const cv::FileNode& root) : root_(root) {}
+
+  void readInt(const char* name, int* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt()) {
+      bad(name, "must be an integer");
+      return;
+    }
+    *v = static_cast<int>(n);
+  }
+  void readUint(const char* name, std::uint32_t* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt() || static_cast<int>(n) < 0) {
+      bad(name, "must be a non-negative integer");
+      return;
+    }
+    *v = static_cast<std::uint32_t>(static_cast<int>(n));
+  }
+  void readDouble(const char* name, double* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isReal() && !n.isInt()) {
+      bad(name, "must be a number");
+      return;
+    }
+    *v = static_cast<double>(n);
+  }
+  void readBool(const char* name, bool* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) {
+      bad(name, "must be 0 or 1");
+      return;
+    }
+    *v = static_cast<int>(n) != 0;
+  }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  cv::FileNode node(const char* name) const {
+    if (root_.empty() || !root_.isMap()) return cv::FileNode();
+    return root_[std::string("Tracker.") + name];
+  }
+  void bad(const char* name, const char* what) { errors_.push_back(std::string("Tracker.") + name + " " + what); }
+
+  cv::FileNode root_;
+  std::vector<std::string> errors_;
+};
+
+std::string joinErrors(const std::string& head, const std::vector<std::string>& errors) {
+  std::ostringstream ss;
+  ss << head;
+  for (std::size_t i = 0; i < errors.size(); ++i) ss << (i ? "; " : "") << errors[i];
+  return ss.str();
+}
+
+}  // namespace
+
+Status TrackerParams::load(const cv::FileNode& node) {
+  Reader r(node);
+  r.readInt("n_features", &n_features);
+  r.readInt("grid_cols", &grid_cols);
+  r.readInt("grid_rows", &grid_rows);
+  r.readInt("fast_threshold", &fast_threshold);
+  r.readInt("fast_min_threshold", &fast_min_threshold);
+  r.readInt("border", &border);
+  r.readDouble("stereo_row_band", &stereo_row_band);
+  r.readInt("stereo_max_hamming", &stereo_max_hamming);
+  r.readDouble("stereo_ratio", &stereo_ratio);
+  r.readInt("stereo_sad_half_window", &stereo_sad_half_window);
+  r.readInt("stereo_sad_search", &stereo_sad_search);
+  r.readDouble("min_depth", &min_depth);
+  r.readDouble("max_depth", &max_depth);
+  r.readDouble("temporal_radius", &temporal_radius);
+  r.readInt("temporal_max_hamming", &temporal_max_hamming);
+  r.readDouble("temporal_ratio", &temporal_ratio);
+  r.readDouble("far_depth", &far_depth);
+  r.readInt("map_keep_frames", &map_keep_frames);
+  r.readDouble("map_search_radius", &map_search_radius);
+  r.readInt("map_max_hamming", &map_max_hamming);
+  r.readBool("fuse_observations", &fuse_observations);
+  r.readInt("max_outlier_streak", &max_outlier_streak);
+  r.readInt("ransac_iterations", &ransac_iterations);
+  r.readDouble("ransac_sigma_px", &ransac_sigma_px);
+  r.readDouble("robust_scale", &robust_scale);
+  r.readInt("refine_rounds", &refine_rounds);
+  r.readInt("refine_iterations", &refine_iterations);
+  r.readInt("min_inliers", &min_inliers);
+  r.readUint("seed", &seed);
+  r.readDouble("kf_min_tracked_ratio", &kf_min_tracked_ratio);
+  r.readInt("kf_max_frames", &kf_max_frames);
+  r.readInt("kf_min_points", &kf_min_points);
+  if (!r.errors().empty()) return Error{joinErrors("bad tracker settings: ", r.errors())};
+  Status s = check();
+  return s;
+}
+
+Status TrackerParams::check() const {
+  std::vector<std::string> e;
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) e.push_back(what);
+  };
+  auto finite = [](double v) { return std::isfinite(v); };
+  need(n_features >= 10 && n_features <= 100000, "Tracker.n_features must be in [10, 100000] (got " + std::to_string(n_features) + ")");
+  need(grid_cols >= 1 && grid_cols <= 200, "Tracker.grid_cols must be in [1, 200]");
+  need(grid_rows >= 1 && grid_rows <= 200, "Tracker.grid_rows must be in [1, 200]");
+  need(fast_threshold >= 1 && fast_threshold <= 255, "Tracker.fast_threshold must be in [1, 255]");
+  need(fast_min_threshold >= 1 && fast_min_threshold <= fast_threshold,
+       "Tracker.fast_min_threshold must be in [1, fast_threshold]");
+  need(border >= 16 && border <= 200, "Tracker.border must be in [16, 200] (ORB patch radius)");
+  need(finite(stereo_row_band) && stereo_row_band >= 0 && stereo_row_band <= 10, "Tracker.stereo_row_band must be in [0, 10]");
+  need(stereo_max_hamming >= 0 && stereo_max_hamming <= 256, "Tracker.stereo_max_hamming must be in [0, 256]");
+  need(finite(stereo_ratio) && stereo_ratio >= 0 && stereo_ratio <= 1, "Tracker.stereo_ratio must be in [0, 1]");
+  need(stereo_sad_half_window >= 1 && stereo_sad_half_window <= 15, "Tracker.stereo_sad_half_window must be in [1, 15]");
+  need(stereo_sad_search >= 1 && stereo_sad_search <= 30, "Tracker.stereo_sad_search must be in [1, 30]");
+  need(finite(min_depth) && min_depth > 0, "Tracker.min_depth must be > 0");
+  need(finite(max_depth) && max_depth > min_depth, "Tracker.max_depth must be > min_depth");
+  need(finite(temporal_radius) && temporal_radius > 0 && temporal_radius <= 500, "Tracker.temporal_radius must be in (0, 500]");
+  need(temporal_max_hamming >= 0 && temporal_max_hamming <= 256, "Tracker.temporal_max_hamming must be in [0, 256]");
+  need(finite(temporal_ratio) && temporal_ratio >= 0 && temporal_ratio <= 1, "Tracker.temporal_ratio must be in [0, 1]");
+  need(finite(far_depth) && far_depth > 0, "Tracker.far_depth must be > 0");
+  need(map_keep_frames >= 0 && map_keep_frames <= 1000, "Tracker.map_keep_frames must be in [0, 1000]");
+  need(finite(map_search_radius) && map_search_radius >= 0, "Tracker.map_search_radius must be >= 0");
+  need(map_max_hamming >= 0 && map_max_hamming <= 256, "Tracker.map_max_hamming must be in [0, 256]");
+  need(max_outlier_streak >= 1, "Tracker.max_outlier_streak must be >= 1");
+  need(ransac_iterations >= 1 && ransac_iterations <= 100000, "Tracker.ransac_iterations must be in [1, 100000]");
+  need(finite(ransac_sigma_px) && ransac_sigma_px > 0, "Tracker.ransac_sigma_px must be > 0");
+  need(finite(robust_scale) && robust_scale > 0, "Tracker.robust_scale must be > 0");
+  need(refine_rounds >= 1 && refine_rounds <= 20, "Tracker.refine_rounds must be in [1, 20]");
+  need(refine_iterations >= 1 && refine_iterations <= 100, "Tracker.refine_iterations must be in [1, 100]");
+  need(min_inliers >= 3, "Tracker.min_inliers must be >= 3");
+  need(finite(kf_min_tracked_ratio) && kf_min_tracked_ratio >= 0 && kf_min_tracked_ratio <= 1,
+       "Tracker.kf_min_tracked_ratio must be in [0, 1]");
+  need(kf_max_frames >= 1, "Tracker.kf_max_frames must be >= 1");
+  need(kf_min_points >= 0, "Tracker.kf_min_points must be >= 0");
+  if (!e.empty()) return Error{joinErrors("bad tracker settings: ", e)};
+  return Status::Ok();
+}
+
+}  // namespace dymslam

@@ -1,0 +1,93 @@
+#include "dymslam/output/run_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "dymslam/core/atomic_file.h"
+
+namespace dymslam {
+namespace {
+
+std::vector<std::string> lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+class RunWriterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = (std::filesystem::temp_directory_path() / "dymslam_run_writer_test").string();
+    std::filesystem::remove_all(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(RunWriterTest, TrajectoriesAreFlushedPerFrameAndKittiHasOneLinePerInputFrame) {
+  auto w = RunWriter::create(dir_);
+  ASSERT_TRUE(w.ok()) << w.message();
+  SE3 T = SE3::Identity();
+  T.translation() << 1, 2, 3;
+  ASSERT_TRUE((*w)->writeCameraPose(0, 0.0, SE3::Identity(), true));
+  ASSERT_TRUE((*w)->writeCameraPose(1, 0.1, T, true));
+  // Visible on disk before the writer is closed (flushed per line).
+  EXPECT_EQ(lines(dir_ + "/camera_tum.txt").size(), 2u);
+  ASSERT_TRUE((*w)->writeCameraPose(2, 0.2, SE3::Identity(), false));  // no estimate
+  EXPECT_EQ(lines(dir_ + "/camera_tum.txt").size(), 2u);
+  const auto kitti = lines(dir_ + "/camera_kitti.txt");
+  ASSERT_EQ(kitti.size(), 3u);
+  EXPECT_EQ(kitti[2], kitti[1]);  // the last estimate repeated
+  std::istringstream tum(lines(dir_ + "/camera_tum.txt")[1]);
+  double t, x, y, z;
+  tum >> t >> x >> y >> z;
+  EXPECT_DOUBLE_EQ(t, 0.1);
+  EXPECT_DOUBLE_EQ(x, 1);
+  EXPECT_DOUBLE_EQ(z, 3);
+}
+
+TEST_F(RunWriterTest, ObjectTrajectoriesGetTheirOwnDirectory) {
+  auto w = RunWriter::create(dir_);
+  ASSERT_TRUE(w.ok());
+  ASSERT_TRUE((*w)->writeObjectPose(3, 0.5, SE3::Identity()));
+  ASSERT_TRUE((*w)->writeObjectPose(3, 0.6, SE3::Identity()));
+  EXPECT_EQ(lines(dir_ + "/objects/3/trajectory_tum.txt").size(), 2u);
+  EXPECT_FALSE((*w)->writeObjectPose(0, 0.5, SE3::Identity()));
+}
+
+TEST_F(RunWriterTest, TimingAndSummaryJson) {
+  auto w = RunWriter::create(dir_);
+  ASSERT_TRUE(w.ok());
+  Profiler p;
+  p.record("track", 10);
+  p.record("track", 20);
+  RunSummary s;
+  s.frames_processed = 4;
+  s.frames_dropped = 1;
+  s.wall_s = 2;
+  s.tracking_losses = 2;
+  ASSERT_TRUE((*w)->writeTiming(p, s));
+  ASSERT_TRUE((*w)->writeSummary(s));
+  auto j = nlohmann::json::parse(*readFile(dir_ + "/timing.json"));
+  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 2.0);
+  EXPECT_EQ(j["frames_dropped"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(j["stages"]["track"]["median_ms"].get<double>(), 15.0);
+  EXPECT_EQ(j["stages"]["track"]["count"].get<int>(), 2);
+  auto k = nlohmann::json::parse(*readFile(dir_ + "/summary.json"));
+  EXPECT_EQ(k["tracking_losses"].get<int>(), 2);
+}
+
+TEST(RunWriterErrors, UnwritableDirectoryIsAnError) {
+  auto w = RunWriter::create("/proc/no/such/dir");
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.message().find("/proc/no/such/dir"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dymslam

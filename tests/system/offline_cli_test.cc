@@ -1,0 +1,91 @@
+// The dymslam_offline program: arguments, error messages, exit codes, outputs.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+const std::string kBin = std::string(DYMSLAM_BIN_DIR) + "/dymslam_offline";
+const std::string kSeq = std::string(DYMSLAM_SOURCE_DIR) + "/Examples/data/corridor_short";
+
+struct Proc {
+  int code;
+  std::string out;
+};
+
+Proc run(const std::string& args) {
+  const std::string cmd = kBin + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = p ? pclose(p) : -1;
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("dymslam_cli_test_" + name)).string();
+}
+
+TEST(OfflineCliTest, HelpNamesTheOptions) {
+  const Proc p = run("--help");
+  EXPECT_EQ(p.code, 0);
+  for (const char* opt : {"--sequence", "--output", "--config", "--sequential", "--max-frames"})
+    EXPECT_NE(p.out.find(opt), std::string::npos) << opt;
+}
+
+TEST(OfflineCliTest, MissingSequenceIsAClearError) {
+  const Proc p = run("--sequence /nonexistent/seq --output " + tmp("missing"));
+  EXPECT_EQ(p.code, 2);
+  EXPECT_NE(p.out.find("/nonexistent/seq"), std::string::npos) << p.out;
+}
+
+TEST(OfflineCliTest, RunWritesTheContractFiles) {
+  const std::string out = tmp("run");
+  std::filesystem::remove_all(out);
+  const Proc p = run("--sequence " + kSeq + " --output " + out + " --max-frames 10 --sequential");
+  ASSERT_EQ(p.code, 0) << p.out;
+  for (const char* f : {"camera_tum.txt", "camera_kitti.txt", "timing.json", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  // Stages that do not exist yet write nothing.
+  EXPECT_FALSE(std::filesystem::exists(out + "/static_map.ply"));
+  std::ifstream js(out + "/summary.json");
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["frames_processed"].get<int>(), 10);
+  EXPECT_NE(p.out.find("median"), std::string::npos) << "timing table printed";
+}
+
+TEST(OfflineCliTest, CorruptImageIsSkippedOrStopsTheRun) {
+  // A copy of the first 6 frames with frame 3's left image corrupted.
+  const std::string seq = tmp("corrupt_seq");
+  std::filesystem::remove_all(seq);
+  for (const char* d : {"image_2", "image_3"}) {
+    std::filesystem::create_directories(seq + "/" + d);
+    for (int i = 0; i < 6; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "/%06d.jpg", i);
+      std::filesystem::copy_file(kSeq + "/" + d + name, seq + "/" + d + name);
+    }
+  }
+  std::filesystem::copy_file(kSeq + "/calib.txt", seq + "/calib.txt");
+  {
+    std::ofstream t(seq + "/times.txt");
+    for (int i = 0; i < 6; ++i) t << i / 15.0 << "\n";
+    std::ofstream bad(seq + "/image_2/000003.jpg", std::ios::trunc);
+    bad << "not a jpeg";
+  }
+  const Proc skip = run("--sequence " + seq + " --output " + tmp("corrupt_out") + " --sequential");
+  EXPECT_EQ(skip.code, 0) << skip.out;
+  EXPECT_NE(skip.out.find("000003"), std::string::npos) << skip.out;
+  const Proc stop =
+      run("--sequence " + seq + " --output " + tmp("corrupt_out2") + " --on-bad-image stop");
+  EXPECT_EQ(stop.code, 1) << stop.out;
+}
+
+}  // namespace

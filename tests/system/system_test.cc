@@ -1,0 +1,124 @@
+// End-to-end runs of the System on the shipped short sequence: sequential runs
+// are identical, threaded runs match them, skipped frames and stops are handled.
+#include "dymslam/system/system.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "dymslam/core/atomic_file.h"
+#include "dymslam/io/sequence.h"
+#include "dymslam/pipeline/run_control.h"
+#include "dymslam/trajectory/kitti.h"
+#include "dymslam/trajectory/tum.h"
+
+namespace dymslam {
+namespace {
+
+const std::string kSeq = std::string(DYMSLAM_SOURCE_DIR) + "/Examples/data/corridor_short";
+
+struct RunResult {
+  std::string tum, kitti;
+  RunSummary summary;
+};
+
+RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
+                    std::size_t skip_frame = SIZE_MAX, std::size_t stop_after = SIZE_MAX) {
+  std::filesystem::remove_all(out);
+  auto seq = openSequence(kSeq);
+  EXPECT_TRUE(seq.ok()) << seq.message();
+  auto writer = RunWriter::create(out);
+  EXPECT_TRUE(writer.ok());
+  Profiler profiler;
+  SystemOptions opts;
+  opts.sequential = sequential;
+  RunResult r;
+  {
+    System system((*seq)->rig(), SystemParams{}, opts, writer->get(), &profiler);
+    EXPECT_TRUE(system.start());
+    for (std::size_t i = 0; i < frames; ++i) {
+      if (i == stop_after) {
+        system.stop();
+        break;
+      }
+      InputFrame in;
+      if (i == skip_frame) {
+        in.skipped = true;
+        in.frame.index = i;
+        in.frame.timestamp = (*seq)->timestamp(i);
+      } else {
+        auto f = (*seq)->load(i);
+        EXPECT_TRUE(f.ok()) << f.message();
+        in.frame = std::move(f.value());
+      }
+      EXPECT_TRUE(system.feed(std::move(in)));
+    }
+    EXPECT_TRUE(system.finish());
+    r.summary = system.summary();
+  }
+  writer->reset();
+  r.tum = readFile(out + "/camera_tum.txt").value();
+  r.kitti = readFile(out + "/camera_kitti.txt").value();
+  return r;
+}
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("dymslam_system_test_" + name)).string();
+}
+
+TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
+  const RunResult a = runSystem(tmp("seq_a"), true, 25);
+  const RunResult b = runSystem(tmp("seq_b"), true, 25);
+  EXPECT_EQ(a.tum, b.tum);
+  EXPECT_EQ(a.kitti, b.kitti);
+  EXPECT_EQ(a.summary.frames_processed, 25u);
+  auto poses = parseKittiPoses(a.kitti, "kitti");
+  ASSERT_TRUE(poses.ok());
+  EXPECT_EQ(poses->size(), 25u);
+
+  const RunResult t = runSystem(tmp("thr"), false, 25);
+  auto ta = parseTum(a.tum, "a");
+  auto tt = parseTum(t.tum, "t");
+  ASSERT_TRUE(ta.ok() && tt.ok());
+  ASSERT_EQ(ta->size(), tt->size());
+  for (std::size_t i = 0; i < ta->size(); ++i) {
+    EXPECT_DOUBLE_EQ((*ta)[i].t, (*tt)[i].t);
+    EXPECT_LT(((*ta)[i].T.translation() - (*tt)[i].T.translation()).norm(), 1e-3) << i;
+  }
+  // The camera moves forward (+z) about 4.6 cm per frame on this sequence.
+  EXPECT_GT(ta->back().T.translation().z(), 0.5);
+}
+
+TEST(SystemTest, SkippedFrameKeepsOneKittiLinePerInputFrame) {
+  const RunResult r = runSystem(tmp("skip"), true, 12, /*skip_frame=*/5);
+  auto poses = parseKittiPoses(r.kitti, "kitti");
+  ASSERT_TRUE(poses.ok());
+  EXPECT_EQ(poses->size(), 12u);
+  auto tum = parseTum(r.tum, "tum");
+  ASSERT_TRUE(tum.ok());
+  EXPECT_EQ(tum->size(), 11u);
+  EXPECT_EQ(r.summary.frames_processed, 11u);
+}
+
+TEST(SystemTest, StopMidRunKeepsWhatWasWritten) {
+  for (bool sequential : {true, false}) {
+    const RunResult r = runSystem(tmp("stop"), sequential, 20, SIZE_MAX, /*stop_after=*/8);
+    auto tum = parseTum(r.tum, "tum");
+    ASSERT_TRUE(tum.ok());
+    EXPECT_LE(tum->size(), 8u);
+    EXPECT_GE(tum->size(), 1u) << "sequential=" << sequential;
+  }
+}
+
+TEST(SystemParamsTest, BadYamlValuesAreReported) {
+  const std::string path = tmp("params.yaml");
+  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.queue_capacity: 0\n"));
+  auto p = loadSystemParams(path);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.message().find("System.queue_capacity"), std::string::npos);
+  EXPECT_FALSE(loadSystemParams(tmp("missing.yaml")).ok());
+  EXPECT_TRUE(loadSystemParams("").ok());
+}
+
+}  // namespace
+}  // namespace dymslam

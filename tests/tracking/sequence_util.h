@@ -1,0 +1,105 @@
+// Test helpers: load a dev_* sequence (KITTI-like layout) and score a trajectory.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/stereo_rig.h"
+
+namespace dymslam::test {
+
+inline std::string framePath(const std::string& dir, const char* cam, int i) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "/%s/%06d.jpg", cam, i);
+  return dir + buf;
+}
+
+inline bool loadPoses(const std::string& path, std::vector<SE3>* poses) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    Eigen::Matrix<double, 3, 4> m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) ss >> m(r, c);
+    if (!ss) continue;
+    SE3 T = SE3::Identity();
+    T.linear() = nearestRotation(m.leftCols<3>());
+    T.translation() = m.col(3);
+    poses->push_back(T);
+  }
+  return true;
+}
+
+inline StereoRig devRig() {
+  StereoRig rig;
+  rig.width = 672;
+  rig.height = 376;
+  rig.fx = rig.fy = 350;
+  rig.cx = 335.5;
+  rig.cy = 187.5;
+  rig.baseline = 0.12;
+  return rig;
+}
+
+struct TrajectoryErrors {
+  double ate_rmse_m = 0;       // after SE(3) alignment
+  double rot_rmse_deg = 0;     // after the same alignment
+  double rpe_rot_rmse_deg = 0; // frame-to-frame rotation error
+  double rpe_trans_rmse_m = 0; // frame-to-frame translation error
+  double ate_unaligned_m = 0;  // no alignment (both trajectories start at the identity)
+  double rot_unaligned_deg = 0;
+  double path_length_m = 0;
+};
+
+inline TrajectoryErrors scoreTrajectory(const std::vector<SE3>& est, const std::vector<SE3>& gt) {
+  TrajectoryErrors e;
+  const std::size_t n = std::min(est.size(), gt.size());
+  if (n < 2) return e;
+  Eigen::Matrix3Xd a(3, n), b(3, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a.col(i) = est[i].translation();
+    b.col(i) = gt[i].translation();
+  }
+  const Eigen::Matrix4d M = Eigen::umeyama(a, b, false);
+  SE3 A = SE3::Identity();
+  A.linear() = M.topLeftCorner<3, 3>();
+  A.translation() = M.topRightCorner<3, 1>();
+  double se = 0, sr = 0, srr = 0, srt = 0, seu = 0, sru = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const SE3 Ti = A * est[i];
+    se += (Ti.translation() - gt[i].translation()).squaredNorm();
+    const double ang = rotationAngle(gt[i].linear().transpose() * Ti.linear()) * 180.0 / M_PI;
+    sr += ang * ang;
+    seu += (est[i].translation() - gt[i].translation()).squaredNorm();
+    const double angu = rotationAngle(gt[i].linear().transpose() * est[i].linear()) * 180.0 / M_PI;
+    sru += angu * angu;
+    if (i > 0) {
+      const SE3 de = est[i - 1].inverse() * est[i];
+      const SE3 dg = gt[i - 1].inverse() * gt[i];
+      const SE3 d = dg.inverse() * de;
+      const double ra = rotationAngle(d.linear()) * 180.0 / M_PI;
+      srr += ra * ra;
+      srt += d.translation().squaredNorm();
+      e.path_length_m += (gt[i].translation() - gt[i - 1].translation()).norm();
+    }
+  }
+  e.ate_rmse_m = std::sqrt(se / n);
+  e.rot_rmse_deg = std::sqrt(sr / n);
+  e.ate_unaligned_m = std::sqrt(seu / n);
+  e.rot_unaligned_deg = std::sqrt(sru / n);
+  e.rpe_rot_rmse_deg = std::sqrt(srr / (n - 1));
+  e.rpe_trans_rmse_m = std::sqrt(srt / (n - 1));
+  return e;
+}
+
+}  // namespace dymslam::test

@@ -1,0 +1,177 @@
+#include "dymslam/tracking/tracker.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sequence_util.h"
+
+namespace dymslam {
+namespace {
+
+const std::string kData = DYMSLAM_SHARED_DATA;
+
+struct RunResult {
+  std::vector<SE3> est, gt;
+  std::vector<TrackingState> states;
+};
+
+RunResult runSequence(const std::string& name, int n_frames, const TrackerParams& params = TrackerParams()) {
+  RunResult r;
+  const std::string dir = kData + "/" + name;
+  test::loadPoses(dir + "/poses.txt", &r.gt);
+  n_frames = std::min<int>(n_frames, r.gt.size());
+  r.gt.resize(n_frames);
+  Tracker tracker(test::devRig(), params);
+  for (int i = 0; i < n_frames; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.timestamp = i / 15.0;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    const TrackedFrame t = tracker.track(f);
+    r.est.push_back(t.T_world_camera);
+    r.states.push_back(t.state);
+  }
+  return r;
+}
+
+bool haveData(const std::string& name) { return std::filesystem::exists(kData + "/" + name + "/poses.txt"); }
+
+TEST(TrackerParams, DefaultsAreValid) { EXPECT_TRUE(TrackerParams().check().ok()); }
+
+TEST(TrackerParams, LoadReportsEveryBadValue) {
+  const std::string yaml =
+      "%YAML:1.0\n"
+      "Tracker.n_features: 800\n"
+      "Tracker.min_depth: -1.0\n"
+      "Tracker.ransac_iterations: abc\n"
+      "Tracker.stereo_ratio: 1.5\n";
+  cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  TrackerParams p;
+  const Status s = p.load(fs.root());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("ransac_iterations"), std::string::npos) << s.message();
+  // Type errors are reported first; fix that one and the range errors all show up.
+  cv::FileStorage fs2("%YAML:1.0\nTracker.n_features: 800\nTracker.min_depth: -1.0\nTracker.stereo_ratio: 1.5\n",
+                      cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  TrackerParams p2;
+  const Status s2 = p2.load(fs2.root());
+  ASSERT_FALSE(s2.ok());
+  EXPECT_NE(s2.message().find("min_depth"), std::string::npos) << s2.message();
+  EXPECT_NE(s2.message().find("stereo_ratio"), std::string::npos) << s2.message();
+  EXPECT_EQ(p2.n_features, 800);
+}
+
+TEST(TrackerParams, LoadKeepsDefaultsForMissingKeys) {
+  cv::FileStorage fs("%YAML:1.0\nTracker.ransac_iterations: 99\nOther.key: 1\n",
+                     cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  TrackerParams p;
+  ASSERT_TRUE(p.load(fs.root()).ok());
+  EXPECT_EQ(p.ransac_iterations, 99);
+  EXPECT_EQ(p.n_features, TrackerParams().n_features);
+}
+
+TEST(Tracker, BlankImagesAreLostWithoutCrash) {
+  Tracker tracker(test::devRig(), TrackerParams());
+  for (int i = 0; i < 4; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.left = cv::Mat::zeros(376, 672, CV_8UC3);
+    f.right = cv::Mat::zeros(376, 672, CV_8UC3);
+    const TrackedFrame t = tracker.track(f);
+    EXPECT_TRUE(t.features.empty());
+    if (i > 0) {
+      EXPECT_EQ(t.state, TrackingState::kLost);
+    }
+    EXPECT_TRUE(t.T_world_camera.matrix().allFinite());
+  }
+  StereoFrame empty;  // no images at all
+  empty.index = 4;
+  EXPECT_EQ(tracker.track(empty).state, TrackingState::kLost);
+}
+
+TEST(Tracker, RecoversAfterBlankFrames) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const std::string dir = kData + "/dev_corridor";
+  Tracker tracker(test::devRig(), TrackerParams());
+  std::vector<TrackingState> states;
+  for (int i = 0; i < 12; ++i) {
+    StereoFrame f;
+    f.index = i;
+    if (i >= 4 && i < 6) {
+      f.left = cv::Mat::zeros(376, 672, CV_8UC3);
+      f.right = f.left.clone();
+    } else {
+      f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+      f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    }
+    states.push_back(tracker.track(f).state);
+  }
+  EXPECT_EQ(states[4], TrackingState::kLost);
+  EXPECT_EQ(states[11], TrackingState::kOk);
+}
+
+TEST(Tracker, CorridorFirst60Frames) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const RunResult r = runSequence("dev_corridor", 60);
+  const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
+  std::printf("corridor[0,60): ATE %.2f cm rot %.3f deg rpe_rot %.4f deg\n", e.ate_rmse_m * 100,
+              e.rot_unaligned_deg, e.rpe_rot_rmse_deg);
+  EXPECT_LT(e.ate_rmse_m, 0.013);
+  EXPECT_LT(e.rot_unaligned_deg, 0.45);
+  for (std::size_t i = 1; i < r.states.size(); ++i) EXPECT_EQ(r.states[i], TrackingState::kOk) << i;
+}
+
+TEST(Tracker, TurntableNotDraggedByMovingObjects) {
+  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  const RunResult r = runSequence("dev_turntable", 90);
+  const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
+  std::printf("turntable: ATE %.2f cm (unaligned %.2f cm) rot %.3f deg\n", e.ate_rmse_m * 100,
+              e.ate_unaligned_m * 100, e.rot_unaligned_deg);
+  EXPECT_LT(e.ate_rmse_m, 0.01);
+  EXPECT_LT(e.ate_unaligned_m, 0.01);
+  EXPECT_LT(e.rot_unaligned_deg, 0.3);
+}
+
+TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const RunResult a = runSequence("dev_corridor", 15), b = runSequence("dev_corridor", 15);
+  for (std::size_t i = 0; i < a.est.size(); ++i) EXPECT_EQ(a.est[i].matrix(), b.est[i].matrix()) << i;
+
+  // Labelled tracks keep their label and are never pose inliers.
+  const std::string dir = kData + "/dev_corridor";
+  Tracker tracker(test::devRig(), TrackerParams());
+  std::map<long, int> labels;
+  for (int i = 0; i < 6; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    const TrackedFrame t = tracker.track(f);
+    int n_labelled = 0;
+    for (const Feature& ft : t.features) {
+      if (labels.count(ft.track_id)) {
+        ++n_labelled;
+        EXPECT_EQ(ft.label, 3);
+        EXPECT_FALSE(ft.inlier);
+      }
+    }
+    if (i >= 2) {
+      EXPECT_GT(n_labelled, 0);
+    }
+    if (i == 1) {
+      // Label every other track of the left half as a moving object.
+      for (const Feature& ft : t.features)
+        if (ft.kp.pt.x < 336 && ft.track_id % 2 == 0) labels[ft.track_id] = 3;
+      tracker.setStaticLabels(labels);
+    }
+    if (i > 0) {
+      EXPECT_EQ(t.state, TrackingState::kOk);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dymslam

@@ -1,0 +1,63 @@
+// Scratch evaluation: runs the tracker over a dev_* sequence and prints ATE,
+// rotation errors and per-stage timing. Usage: tracking_eval <sequence_dir> [n_frames]
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+
+#include "dymslam/core/profiler.h"
+#include "dymslam/tracking/tracker.h"
+#include "sequence_util.h"
+
+using namespace dymslam;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s <sequence_dir> [n_frames]\n", argv[0]);
+    return 2;
+  }
+  cv::setNumThreads(1);
+  const std::string dir = argv[1];
+  std::vector<SE3> gt;
+  if (!test::loadPoses(dir + "/poses.txt", &gt)) {
+    std::fprintf(stderr, "cannot read %s/poses.txt\n", dir.c_str());
+    return 1;
+  }
+  int n = static_cast<int>(gt.size());
+  if (argc > 2) n = std::min(n, std::atoi(argv[2]));
+  Profiler prof;
+  TrackerParams params;
+  Tracker tracker(test::devRig(), params, &prof);
+  std::vector<SE3> est;
+  int lost = 0, kfs = 0;
+  double sum_inl = 0;
+  for (int i = 0; i < n; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.timestamp = i / 15.0;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    TrackedFrame t = tracker.track(f);
+    est.push_back(t.T_world_camera);
+    lost += t.state == TrackingState::kLost;
+    kfs += t.is_keyframe;
+    sum_inl += t.n_inliers;
+    if (std::getenv("VERBOSE")) {
+      const SE3 d = gt[i].inverse() * t.T_world_camera;
+      std::printf("%3d %-5s kf=%d feats=%zu inl=%d map=%zu err=%.3f m\n", i, toString(t.state), t.is_keyframe,
+                  t.features.size(), t.n_inliers, tracker.mapSize(), d.translation().norm());
+    }
+  }
+  gt.resize(n);
+  const test::TrajectoryErrors e = test::scoreTrajectory(est, gt);
+  std::printf("frames=%d lost=%d keyframes=%d mean_inliers=%.0f path=%.2f m\n", n, lost, kfs, sum_inl / n,
+              e.path_length_m);
+  std::printf("ATE=%.2f cm (%.3f %% of path) rot_rmse=%.3f deg rpe_rot=%.4f deg rpe_trans=%.2f mm\n",
+              e.ate_rmse_m * 100, 100 * e.ate_rmse_m / std::max(1e-9, e.path_length_m), e.rot_rmse_deg,
+              e.rpe_rot_rmse_deg, e.rpe_trans_rmse_m * 1000);
+  std::printf("unaligned: ATE=%.2f cm rot_rmse=%.3f deg\n", e.ate_unaligned_m * 100, e.rot_unaligned_deg);
+  std::printf("%s", prof.table().c_str());
+  return 0;
+}

@@ -1,0 +1,1 @@
+dymslam_add_test(trajectory_test SOURCES tum_kitti_test.cc ground_truth_test.cc LIBS dymslam_trajectory)
