@@ -73,7 +73,7 @@ void legend(cv::Mat& img, cv::Point at, const cv::Scalar& col, const std::string
 }  // namespace
 
 Status writeReportPlot(const EvalReport& r, const std::string& path) {
-  const int W = 1400, H = 720;
+  const int W = 1400, H = 790;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const CameraResult& c = r.camera;
 
@@ -95,7 +95,7 @@ Status writeReportPlot(const EvalReport& r, const std::string& path) {
   top.draw(img, "x [m]", "z [m]", "top-down view (x-z), estimate SE(3)-aligned");
   polyline(img, top, c.gt_pos, kBlack, 2);
   polyline(img, top, c.est_pos_aligned, kBlue, 1);
-  int ly = 665;
+  int ly = 715;
   legend(img, {80, ly}, kBlack, "camera GT");
   legend(img, {230, ly}, kBlue, "camera estimate");
   for (size_t i = 0; i < r.objects.size(); ++i) {
@@ -103,7 +103,7 @@ Status writeReportPlot(const EvalReport& r, const std::string& path) {
     const cv::Scalar col = kObj[i % 5];
     polyline(img, top, o.gt_pos, col, 2);
     for (const auto& p : o.est_pos) cv::circle(img, top.px(p.x(), p.z()), 2, col, -1, cv::LINE_AA);
-    legend(img, {80 + 190 * static_cast<int>(i % 3), ly + 22 * (1 + static_cast<int>(i / 3))}, col,
+    legend(img, {80 + 260 * static_cast<int>(i % 3), ly + 22 * (1 + static_cast<int>(i / 3))}, col,
            "object " + std::to_string(o.gt_id) + " GT (dots: est)");
   }
 

@@ -20,7 +20,9 @@ Result<StereoCalibration> parseKittiCalib(const std::string& text, const std::st
     if (line.empty() || line[0] == '#') continue;
     const size_t colon = line.find(':');
     if (colon == std::string::npos) continue;  // tolerate unknown lines without a key
-    const std::string key = trim(line.substr(0, colon));
+    std::string key = trim(line.substr(0, colon));
+    // KITTI raw / scene-flow calib_cam_to_cam.txt names them P_rect_00..P_rect_03.
+    if (key.size() == 9 && startsWith(key, "P_rect_0")) key = std::string("P") + key[8];
     if (key.size() != 2 || key[0] != 'P' || key[1] < '0' || key[1] > '3') continue;  // Tr, R0_rect, ...
     const std::vector<std::string> toks = splitWhitespace(line.substr(colon + 1));
     const std::string where = "line " + std::to_string(ln + 1) + " (" + key + ")";

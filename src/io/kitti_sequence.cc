@@ -85,7 +85,9 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
     if (!c) return c.error();
     calib = std::move(*c);
   } else {
-    const std::string cpath = joinPath(dir, "calib.txt");
+    std::string cpath = joinPath(dir, "calib.txt");
+    if (!isRegularFile(cpath) && isRegularFile(joinPath(dir, "calib_cam_to_cam.txt")))
+      cpath = joinPath(dir, "calib_cam_to_cam.txt");
     if (!isRegularFile(cpath)) return Error{cpath + ": calibration missing (or pass a settings YAML)"};
     auto c = loadKittiCalib(cpath, !colour_dirs);
     if (!c) return c.error();
@@ -93,7 +95,7 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
     fillImageSize(calib, size.width, size.height);
   }
   auto rect = StereoRectifier::create(calib);
-  if (!rect) return Error{(opts.settings_path.empty() ? joinPath(dir, "calib.txt") : opts.settings_path) + ": " + rect.message()};
+  if (!rect) return Error{(opts.settings_path.empty() ? dir : opts.settings_path) + ": " + rect.message()};
 
   std::vector<FrameFiles> frames(lfiles.size());
   for (size_t i = 0; i < lfiles.size(); ++i) {

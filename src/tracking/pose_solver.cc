@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kChi2Stereo = 7.815;  // 95 %, 3 dof
 constexpr double kChi2Mono = 5.991;    // 95 %, 2 dof
+constexpr int kMinRansacIterations = 40;
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
@@ -154,20 +155,24 @@ PoseEstimate estimatePose(const StereoRig& rig, const std::vector<PoseObservatio
   std::vector<int> sample_idx(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) sample_idx[i] = static_cast<int>(i);
   const cv::Matx33d K(rig.fx, 0, rig.cx, 0, rig.fy, rig.cy, 0, 0, 1);
-  auto score = [&](const SE3& T) {
-    double s = 0;
-    for (std::size_t i = 0; i < obs.size(); ++i)
+  double total_weight = 0;
+  for (const auto& o : obs) total_weight += o.weight;
+  // Weighted inlier count; stops early (returns a lower bound) once `to_beat` is out of reach.
+  auto score = [&](const SE3& T, double to_beat) {
+    double s = 0, left = total_weight;
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      left -= obs[i].weight;
       if (isInlier(rig, T, obs[i], opt.sigma_px)) s += obs[i].weight;
+      else if (s + left <= to_beat) return s;
+    }
     return s;
   };
   double best_score = -1;
   SE3 best_T = prior ? *prior : SE3::Identity();
-  if (prior) best_score = score(*prior);
+  if (prior) best_score = score(*prior, -1.0);
   if (sample_idx.size() >= 3) {
     std::mt19937 rng(opt.seed);
     std::uniform_int_distribution<int> pick(0, static_cast<int>(sample_idx.size()) - 1);
-    double total_weight = 0;
-    for (const auto& o : obs) total_weight += o.weight;
     int max_iterations = opt.ransac_iterations;
     for (int it = 0; it < max_iterations; ++it) {
       int s[3];
@@ -197,16 +202,18 @@ PoseEstimate estimatePose(const StereoRig& rig, const std::vector<PoseObservatio
           T.translation()(r) = tvecs[k].at<double>(r);
         }
         if (!T.matrix().allFinite()) continue;
-        const double sc = score(T);
+        // T(1,1) pre-test: one more random observation must agree before the full score.
+        if (!isInlier(rig, T, obs[sample_idx[pick(rng)]], opt.sigma_px)) continue;
+        const double sc = score(T, best_score);
         if (sc > best_score) {
           best_score = sc;
           best_T = T;
-          // Adaptive stop (99.9 % confidence of an all-inlier sample), at least a quarter of
-          // the budget: moving objects make the inlier ratio estimate optimistic.
+          // Adaptive stop (99.9 % confidence of an all-inlier sample), never before
+          // kMinRansacIterations: moving objects make the inlier ratio estimate optimistic.
           const double w = std::min(0.999, best_score / std::max(1e-9, total_weight));
           const double kk = std::log(1e-3) / std::log(1.0 - w * w * w);
           max_iterations =
-              std::max(opt.ransac_iterations / 4, std::min(opt.ransac_iterations, static_cast<int>(kk) + 1));
+              std::max(std::min(opt.ransac_iterations, kMinRansacIterations), std::min(opt.ransac_iterations, static_cast<int>(kk) + 1));
         }
       }
     }

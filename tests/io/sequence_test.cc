@@ -61,6 +61,32 @@ TEST(Sequence, DevCorridor) {
   EXPECT_TRUE(contains(wrong.message(), "KITTI00-02.yaml")) << wrong.message();
 }
 
+TEST(Sequence, DevTurntable) {
+  const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/dev_turntable";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  auto seq = openSequence(dir, {});
+  ASSERT_TRUE(seq.ok()) << seq.message();
+  EXPECT_EQ((*seq)->size(), 90u);
+  EXPECT_NEAR((*seq)->rig().bf(), 42.0, 1e-9);
+  auto f = (*seq)->load(89);
+  ASSERT_TRUE(f.ok()) << f.message();
+  EXPECT_EQ(f->left.type(), CV_8UC3);
+}
+
+// KITTI 2015 scene-flow folder: calib_cam_to_cam.txt with P_rect_02/P_rect_03.
+TEST(Sequence, Kitti2015CamToCam) {
+  const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/real/kitti2015_000010";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  auto seq = openSequence(dir, {});
+  ASSERT_TRUE(seq.ok()) << seq.message();
+  EXPECT_EQ((*seq)->size(), 2u);
+  EXPECT_NEAR((*seq)->rig().fx, 721.5, 1.0);
+  EXPECT_NEAR((*seq)->rig().baseline, 0.54, 0.01);
+  auto f = (*seq)->load(1);
+  ASSERT_TRUE(f.ok()) << f.message();
+  EXPECT_EQ(f->left.cols, (*seq)->rig().width);
+}
+
 const char* kCalib =
     "P0: 100 0 31.5 0 0 100 23.5 0 0 0 1 0\n"
     "P1: 100 0 31.5 -10 0 100 23.5 0 0 0 1 0\n"

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <csignal>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -86,6 +88,48 @@ TEST(OfflineCliTest, CorruptImageIsSkippedOrStopsTheRun) {
   const Proc stop =
       run("--sequence " + seq + " --output " + tmp("corrupt_out2") + " --on-bad-image stop");
   EXPECT_EQ(stop.code, 1) << stop.out;
+}
+
+}  // namespace
+
+namespace {
+
+int countLines(const std::string& path) {
+  std::ifstream in(path);
+  int n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+TEST(OfflineCliTest, CtrlCEndsCleanlyWithOutputsSaved) {
+  const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
+  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  const std::string out = tmp("sigint");
+  std::filesystem::remove_all(out);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stderr);
+    execl(kBin.c_str(), kBin.c_str(), "--sequence", seq.c_str(), "--output", out.c_str(),
+          "--sequential", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until a few poses are on disk, then interrupt.
+  for (int i = 0; i < 600 && countLines(out + "/camera_tum.txt") < 3; ++i) usleep(10000);
+  kill(pid, SIGINT);
+  int st = 0;
+  ASSERT_EQ(waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130);
+  const int n = countLines(out + "/camera_tum.txt");
+  EXPECT_GE(n, 3);
+  EXPECT_LT(n, 150);
+  std::ifstream js(out + "/summary.json");
+  ASSERT_TRUE(js.good());
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_TRUE(j["interrupted"].get<bool>());
+  EXPECT_GE(j["frames_processed"].get<int>(), n);
+  EXPECT_TRUE(std::filesystem::exists(out + "/timing.json"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // KITTI odometry calib.txt: lines "P0: 12 numbers" .. "P3: ..." (3x4
-// row-major rectified projection matrices; optional Tr line ignored).
+// row-major rectified projection matrices; optional Tr line ignored). Also
+// reads KITTI raw / scene-flow calib_cam_to_cam.txt (P_rect_00..P_rect_03).
 #pragma once
 
 #include <string>

@@ -35,7 +35,8 @@ class StereoSequence {
 
 // Detects the layout of `dir`:
 //  * KITTI: image_2 + image_3 (preferred) or image_0 + image_1 with .png/.jpg,
-//    calib.txt (unless opts.settings_path), times.txt (else frame/10 s, with a warning).
+//    calib.txt or calib_cam_to_cam.txt (unless opts.settings_path), times.txt
+//    (else frame/10 s, with a warning).
 //  * EuRoC: dir/mav0/cam0 or dir/cam0 (+ cam1) with data.csv and data/, sensor.yaml
 //    (unless opts.settings_path); left/right matched by timestamp, unmatched dropped.
 Result<std::unique_ptr<StereoSequence>> openSequence(const std::string& dir, const SequenceOptions& opts = {});
