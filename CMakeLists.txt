@@ -36,12 +36,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres 2 REQUIRED)
 find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwriterqueue.h REQUIRED)
 
 # Module libraries, each in src/<module>/ with its headers in include/dymslam/<module>/.
 # The dependency graph between them is the architecture:
-#   core <- io, trajectory, pipeline <- output, eval, tracking <- system <- Examples
-set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking system)
+#   core <- io, trajectory, pipeline <- output, eval, tracking <- system <- capture, Examples
+set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking mapping system capture)
 foreach(m ${DYMSLAM_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

@@ -1,9 +1,8 @@
 // dymslam_eval GROUND_TRUTH_DIR RUN_OUTPUT_DIR [--json FILE] [--plot FILE.png]
 // Scores a DymSLAM run output directory against ground truth.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/core/logging.h"

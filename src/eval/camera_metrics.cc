@@ -1,9 +1,8 @@
 #include "dymslam/eval/camera_metrics.h"
 
-#include <cmath>
-
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <cmath>
 
 namespace dymslam {
 
@@ -65,16 +64,13 @@ std::optional<double> sim3Scale(const std::vector<SE3>& gt, const std::vector<SE
   return std::cbrt(T.topLeftCorner<3, 3>().determinant());
 }
 
-std::vector<double> translationErrors(const std::vector<SE3>& gt, const std::vector<SE3>& est,
-                                      const SE3& S) {
+std::vector<double> translationErrors(const std::vector<SE3>& gt, const std::vector<SE3>& est, const SE3& S) {
   std::vector<double> e(gt.size());
-  for (size_t i = 0; i < gt.size(); ++i)
-    e[i] = (gt[i].translation() - S * est[i].translation()).norm();
+  for (size_t i = 0; i < gt.size(); ++i) e[i] = (gt[i].translation() - S * est[i].translation()).norm();
   return e;
 }
 
-std::vector<double> rotationErrorsDeg(const std::vector<SE3>& gt, const std::vector<SE3>& est,
-                                      const SE3& S) {
+std::vector<double> rotationErrorsDeg(const std::vector<SE3>& gt, const std::vector<SE3>& est, const SE3& S) {
   std::vector<double> e(gt.size());
   for (size_t i = 0; i < gt.size(); ++i)
     e[i] = rotationAngle(gt[i].linear().transpose() * S.linear() * est[i].linear()) * kRadToDeg;

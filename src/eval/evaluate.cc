@@ -27,7 +27,8 @@ Result<EvalReport> evaluateRun(const std::string& gt_dir, const std::string& run
     gt.camera = std::move(*c);
     report.gt_kind = "euroc";
   } else {
-    return Error{"'" + gt_dir + "' is neither a sequence ground truth (poses.txt, times.txt) nor EuRoC "
+    return Error{"'" + gt_dir +
+                 "' is neither a sequence ground truth (poses.txt, times.txt) nor EuRoC "
                  "(mav0/state_groundtruth_estimate0/data.csv)"};
   }
   Result<RunOutput> run = loadRunOutput(run_dir);
@@ -52,8 +53,10 @@ Result<EvalReport> evaluateRun(const std::string& gt_dir, const std::string& run
   }
   report.camera = evaluateCamera(run->camera, gt_cam, tol);
   if (report.camera.matched == 0)
-    return Error{"no estimated camera pose in '" + run_dir + "/camera_tum.txt' matches a ground-truth "
-                 "timestamp within " + std::to_string(tol) + " s"};
+    return Error{"no estimated camera pose in '" + run_dir +
+                 "/camera_tum.txt' matches a ground-truth "
+                 "timestamp within " +
+                 std::to_string(tol) + " s"};
   evaluateObjects(gt, *run, opt, tol, &report);
   return report;
 }

@@ -21,8 +21,7 @@ void merge(const MaskOverlap& a, MaskOverlap* into) {
 }
 
 // Per-frame overlaps of the GT and run masks, for frames where both exist.
-std::map<int, MaskOverlap> frameOverlaps(const std::string& gt_dir, const std::string& run_dir,
-                                         int frames) {
+std::map<int, MaskOverlap> frameOverlaps(const std::string& gt_dir, const std::string& run_dir, int frames) {
   std::map<int, MaskOverlap> out;
   for (int f = 0; f < frames; ++f) {
     const std::string rp = maskPath(run_dir, f), gp = maskPath(gt_dir, f);
@@ -90,8 +89,8 @@ void scoreObject(const std::vector<ObjectObservation>& obs, const Trajectory* es
 
 }  // namespace
 
-void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const EvalOptions& opt,
-                     double tol, EvalReport* report) {
+void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const EvalOptions& opt, double tol,
+                     EvalReport* report) {
   report->run_has_masks = !run.masks_dir.empty();
   report->run_has_objects = !run.objects.empty();
   const bool use_masks = report->run_has_masks && !gt.masks_dir.empty();

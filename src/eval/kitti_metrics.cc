@@ -5,8 +5,7 @@
 
 namespace dymslam {
 
-KittiRelativeError kittiRelativeError(const std::vector<SE3>& gt, const std::vector<SE3>& est,
-                                      int step) {
+KittiRelativeError kittiRelativeError(const std::vector<SE3>& gt, const std::vector<SE3>& est, int step) {
   static const double kLengths[] = {100, 200, 300, 400, 500, 600, 700, 800};
   KittiRelativeError r;
   if (gt.size() < 2 || step < 1) return r;

@@ -17,15 +17,13 @@ Result<cv::Mat> readLabelImage(const std::string& path) {
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) return Error{"cannot read label image '" + path + "'"};
   if (m.channels() != 1)
-    return Error{"label image '" + path + "' has " + std::to_string(m.channels()) +
-                 " channels, expected 1"};
+    return Error{"label image '" + path + "' has " + std::to_string(m.channels()) + " channels, expected 1"};
   if (m.depth() != CV_8U && m.depth() != CV_16U)
     return Error{"label image '" + path + "' is not 8- or 16-bit"};
   return asInt(m);
 }
 
-std::optional<double> maskIoU(const cv::Mat& gt_in, int gt_label, const cv::Mat& est_in,
-                              int est_label) {
+std::optional<double> maskIoU(const cv::Mat& gt_in, int gt_label, const cv::Mat& est_in, int est_label) {
   const cv::Mat gt = asInt(gt_in), est = asInt(est_in);
   if (gt.size() != est.size()) return std::nullopt;
   long inter = 0, uni = 0;

@@ -33,9 +33,8 @@ std::vector<AssociationCandidate> maskCandidates(const MaskOverlap& overlap, dou
 }
 
 std::vector<AssociationCandidate> trajectoryCandidates(const ObjectTracks& gt,
-                                                       const std::map<int, Trajectory>& est,
-                                                       double tolerance, double max_mean_dist_m,
-                                                       int min_common) {
+                                                       const std::map<int, Trajectory>& est, double tolerance,
+                                                       double max_mean_dist_m, int min_common) {
   std::vector<AssociationCandidate> out;
   for (const auto& [gid, obs] : gt) {
     std::vector<double> gt_t;

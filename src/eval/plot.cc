@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -52,15 +51,15 @@ struct Axes {
       cv::putText(img, num(v), px(u0, v) + cv::Point(-45, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, kBlack);
     }
     cv::rectangle(img, box, kBlack, 1);
-    cv::putText(img, ulabel, {box.x + box.width / 2 - 20, box.y + box.height + 38},
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack);
+    cv::putText(img, ulabel, {box.x + box.width / 2 - 20, box.y + box.height + 38}, cv::FONT_HERSHEY_SIMPLEX,
+                0.5, kBlack);
     cv::putText(img, vlabel, {box.x - 50, box.y - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack);
     cv::putText(img, title, {box.x + 60, box.y - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.55, kBlack);
   }
 };
 
-void polyline(cv::Mat& img, const Axes& ax, const std::vector<Eigen::Vector3d>& p,
-              const cv::Scalar& col, int thick) {
+void polyline(cv::Mat& img, const Axes& ax, const std::vector<Eigen::Vector3d>& p, const cv::Scalar& col,
+              int thick) {
   for (size_t i = 1; i < p.size(); ++i)
     cv::line(img, ax.px(p[i - 1].x(), p[i - 1].z()), ax.px(p[i].x(), p[i].z()), col, thick, cv::LINE_AA);
 }

@@ -23,10 +23,9 @@ std::string row(const std::string& name, const std::string& value) {
 std::string formatReport(const EvalReport& r) {
   const CameraResult& c = r.camera;
   std::ostringstream s;
-  s << "Ground truth: " << r.gt_dir << " (" << r.gt_kind << ")\nRun:          " << r.run_dir
-    << "\n\nCamera (" << c.matched << " of " << c.gt_frames << " GT frames matched, "
-    << c.est_poses << " estimated poses, tolerance " << fmt(std::optional<double>(r.time_tolerance_s), "%.4f")
-    << " s)\n";
+  s << "Ground truth: " << r.gt_dir << " (" << r.gt_kind << ")\nRun:          " << r.run_dir << "\n\nCamera ("
+    << c.matched << " of " << c.gt_frames << " GT frames matched, " << c.est_poses
+    << " estimated poses, tolerance " << fmt(std::optional<double>(r.time_tolerance_s), "%.4f") << " s)\n";
   s << row("ATE RMSE, SE(3)-aligned [m]", fmt(c.ate_rmse_m))
     << row("ATE RMSE, unaligned [m]", fmt(c.ate_rmse_unaligned_m))
     << row("rotation RMSE, aligned [deg]", fmt(c.rot_rmse_deg, "%.3f"))
@@ -43,8 +42,8 @@ std::string formatReport(const EvalReport& r) {
     s << "\nObjects (run " << (r.run_has_masks ? "has" : "has no") << " masks, "
       << (r.run_has_objects ? "has" : "has no") << " object trajectories)\n";
     char buf[256];
-    std::snprintf(buf, sizeof(buf), "  %5s %6s %7s %8s %9s %8s %9s %9s %8s\n", "gt_id", "est_id",
-                  "visible", "tracked", "pos[m]", "rot[deg]", "mot_t[m]", "mot_r[deg]", "IoU");
+    std::snprintf(buf, sizeof(buf), "  %5s %6s %7s %8s %9s %8s %9s %9s %8s\n", "gt_id", "est_id", "visible",
+                  "tracked", "pos[m]", "rot[deg]", "mot_t[m]", "mot_r[deg]", "IoU");
     s << buf;
     for (const auto& o : r.objects) {
       std::snprintf(buf, sizeof(buf), "  %5d %6s %7d %8s %9s %8s %9s %9s %8s\n", o.gt_id,
@@ -56,8 +55,8 @@ std::string formatReport(const EvalReport& r) {
     }
     s << "  (tracked = fraction of frames with >= min visible pixels that have an estimate)\n";
   }
-  s << "\nEstimated objects: " << r.estimated_ids.size() << ", false (no GT match): "
-    << r.false_objects.size();
+  s << "\nEstimated objects: " << r.estimated_ids.size()
+    << ", false (no GT match): " << r.false_objects.size();
   if (!r.false_objects.empty()) {
     s << " [";
     for (size_t i = 0; i < r.false_objects.size(); ++i) s << (i ? " " : "") << r.false_objects[i];

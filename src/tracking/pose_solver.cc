@@ -137,7 +137,7 @@ PoseEstimate refinePose(const StereoRig& rig, const std::vector<PoseObservation>
       const Eigen::Matrix<double, 6, 1> delta = H.ldlt().solve(-g);
       if (!delta.allFinite()) break;
       T = applyLeftPerturbation(delta, T);
-      if (delta.squaredNorm() < 1e-14) break;
+      if (delta.squaredNorm() < 1e-12) break;  // converged (~1e-6 m / rad)
     }
     for (std::size_t i = 0; i < n; ++i) est.inliers[i] = isInlier(rig, T, obs[i], opt.sigma_px);
   }

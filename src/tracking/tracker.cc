@@ -107,13 +107,13 @@ void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, T
   }
 }
 
-void Tracker::associateTemporal(const SE3& T_cur_prev, TrackedFrame* out) {
+void Tracker::associateTemporal(const SE3& T_cur_prev, double radius, TrackedFrame* out) {
   std::vector<Feature>& cur = out->features;
   const int n_cur = static_cast<int>(cur.size());
   std::vector<int> best_dist(n_cur, INT_MAX), best_prev(n_cur, -1);
   if (has_prev_ && !prev_.features.empty() && n_cur > 0) {
     FeatureGrid grid(cur, rig_.width, rig_.height, 16);
-    const double r = params_.temporal_radius, r2 = r * r;
+    const double r = radius, r2 = r * r;
     for (int j = 0; j < static_cast<int>(prev_.features.size()); ++j) {
       const Feature& pf = prev_.features[j];
       Eigen::Vector3d p_prev = pf.hasDepth() ? pf.p_cur
@@ -146,6 +146,10 @@ void Tracker::associateTemporal(const SE3& T_cur_prev, TrackedFrame* out) {
   }
   for (int i = 0; i < n_cur; ++i) {
     Feature& f = cur[i];
+    f.has_prev = f.prev_has_depth = false;
+    f.prev_index = -1;
+    f.p_prev.setZero();
+    f.uv_prev = cv::Point2f();
     const int j = best_prev[i];
     if (j >= 0) {
       const Feature& pf = prev_.features[j];
@@ -186,7 +190,8 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
   opt.ransac_iterations = params_.ransac_iterations;
   opt.sigma_px = params_.ransac_sigma_px;
   opt.robust_scale = params_.robust_scale;
-  opt.refine_rounds = params_.refine_rounds;
+  // The second pass (after the local-map search) starts from a refined pose.
+  opt.refine_rounds = ransac ? params_.refine_rounds : std::min(2, params_.refine_rounds);
   opt.refine_iterations = params_.refine_iterations;
   opt.min_inliers = params_.min_inliers;
   opt.seed = params_.seed + static_cast<std::uint32_t>(out->index);
@@ -250,9 +255,29 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
   return n;
 }
 
+Eigen::Matrix3d Tracker::stereoInformation(const Feature& f) const {
+  // p = ((u-cx) Z/fx, (v-cy) Z/fy, Z), Z = bf / (u - ur); J = dp/d(u, v, ur).
+  const double d = f.kp.pt.x - f.u_right, bf = rig_.bf();
+  const double Z = bf / d, dZ = bf / (d * d);  // dZ/du = -dZ, dZ/dur = +dZ
+  const double xu = (f.kp.pt.x - rig_.cx) / rig_.fx, yv = (f.kp.pt.y - rig_.cy) / rig_.fy;
+  Eigen::Matrix3d J;
+  J << Z / rig_.fx - xu * dZ, 0, xu * dZ,  //
+      -yv * dZ, Z / rig_.fy, yv * dZ,       //
+      -dZ, 0, dZ;
+  const Eigen::Matrix3d Jinv = J.inverse();
+  return Jinv.transpose() * Jinv;
+}
+
 void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
   const SE3 T_wc = T_cw.inverse();
-  const double bf = rig_.bf();
+  const Eigen::Matrix3d& R_wc = T_wc.linear();
+  auto addObservation = [&](const Feature& f, MapPoint* mp) {
+    const Eigen::Matrix3d info_w = R_wc * stereoInformation(f) * R_wc.transpose();
+    mp->info += info_w;
+    mp->info_vec += info_w * (T_wc * f.p_cur);
+    const Eigen::Vector3d p = mp->info.ldlt().solve(mp->info_vec);
+    if (p.allFinite()) mp->p_world = p;
+  };
   for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
     const Feature& f = out->features[i];
     auto it = map_.find(f.track_id);
@@ -263,20 +288,14 @@ void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
       if (f.inlier) {
         ++mp.n_inlier;
         mp.outlier_streak = 0;
-        if (params_.fuse_observations && f.hasDepth()) {
-          const double disp = bf / f.depth;
-          const double w = disp * disp * disp * disp;
-          mp.p_world = (mp.weight * mp.p_world + w * (T_wc * f.p_cur)) / (mp.weight + w);
-          mp.weight += w;
-        }
+        if (params_.fuse_observations && f.hasDepth()) addObservation(f, &mp);
       } else if (f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
         map_.erase(it);
       }
     } else if (keyframe && f.hasDepth() && f.label == 0) {
       MapPoint mp;
       mp.p_world = T_wc * f.p_cur;
-      const double disp = bf / f.depth;
-      mp.weight = disp * disp * disp * disp;
+      addObservation(f, &mp);
       mp.last_seen = out->index;
       std::memcpy(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i), 32);
       map_.emplace(f.track_id, mp);
@@ -301,7 +320,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
   const SE3 T_cw_pred = has_prev_ ? velocity_ * T_cw_prev_ : SE3::Identity();
   {
     ScopedTimer t(profiler_, "track.temporal");
-    associateTemporal(velocity_, &out);
+    associateTemporal(velocity_, params_.temporal_radius, &out);
   }
   ScopedTimer t(profiler_, "track.pose");
   SE3 T_cw = T_cw_pred;
@@ -316,6 +335,16 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
       SE3 T_refined = T_cw;
       if (estimateAndRefine(T_cw, false, &out, &T_refined)) T_cw = T_refined;
     }
+  } else if (has_prev_ && !prev_.features.empty() && !out.features.empty() &&
+             [&] {
+               // The motion changed more than the prediction allows: associate again in a
+               // wider window (3x) and retry before declaring the frame lost.
+               ScopedTimer t(profiler_, "track.temporal_retry");
+               associateTemporal(velocity_, 3 * params_.temporal_radius, &out);
+               return estimateAndRefine(T_cw_pred, true, &out, &T_cw);
+             }()) {
+    ok = true;
+    out.state = TrackingState::kOk;
   } else {
     out.state = TrackingState::kLost;
     T_cw = T_cw_pred;

@@ -14,10 +14,10 @@ Result<Trajectory> parseEurocGroundTruthCsv(const std::string& text, const std::
   std::vector<double> v;
   Status s = detail::forEachDataLine(text, [&](int line, const std::string& l) -> Status {
     const std::string at = detail::where(name, line);
-    if (!detail::parseNumbers(l, &v, ",")) return Error{at + ": not a number in '" + l + "'"};
+    if (!detail::parseNumbers(l, &v, ","))
+      return Error{at + ": not a number in '" + detail::excerpt(l) + "'"};
     if (v.size() < 8)
-      return Error{at + ": expected at least 8 values (t[ns] p_xyz q_wxyz), got " +
-                   std::to_string(v.size())};
+      return Error{at + ": expected at least 8 values (t[ns] p_xyz q_wxyz), got " + std::to_string(v.size())};
     Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
     if (q.norm() < 1e-6) return Error{at + ": zero quaternion"};
     q.normalize();

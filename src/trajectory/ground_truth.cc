@@ -18,7 +18,7 @@ Result<ObjectTracks> parseObjects(const std::string& text, const std::vector<dou
   std::vector<double> v;
   Status s = detail::forEachDataLine(text, [&](int line, const std::string& l) -> Status {
     const std::string at = detail::where(name, line);
-    if (!detail::parseNumbers(l, &v)) return Error{at + ": not a number in '" + l + "'"};
+    if (!detail::parseNumbers(l, &v)) return Error{at + ": not a number in '" + detail::excerpt(l) + "'"};
     if (v.size() != 15)
       return Error{at + ": expected 15 numbers (frame object_id 3x4 visible_pixels), got " +
                    std::to_string(v.size())};
@@ -37,8 +37,9 @@ Result<ObjectTracks> parseObjects(const std::string& text, const std::vector<dou
   });
   if (!s) return Error{s.message()};
   for (auto& [id, obs] : tracks)
-    std::stable_sort(obs.begin(), obs.end(),
-                     [](const ObjectObservation& a, const ObjectObservation& b) { return a.frame < b.frame; });
+    std::stable_sort(obs.begin(), obs.end(), [](const ObjectObservation& a, const ObjectObservation& b) {
+      return a.frame < b.frame;
+    });
   return tracks;
 }
 

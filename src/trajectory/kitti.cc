@@ -34,7 +34,7 @@ Result<std::vector<SE3>> parseKittiPoses(const std::string& text, const std::str
   std::vector<double> v;
   Status s = detail::forEachDataLine(text, [&](int line, const std::string& l) -> Status {
     if (!detail::parseNumbers(l, &v))
-      return Error{detail::where(name, line) + ": not a number in '" + l + "'"};
+      return Error{detail::where(name, line) + ": not a number in '" + detail::excerpt(l) + "'"};
     if (v.size() != 12)
       return Error{detail::where(name, line) + ": expected 12 numbers (3x4 row-major), got " +
                    std::to_string(v.size())};
@@ -60,8 +60,8 @@ Result<Trajectory> readKitti(const std::string& poses_path, const std::string& t
     if (!t) return Error{t.message()};
     times = std::move(*t);
     if (times.size() != poses->size())
-      return Error{"'" + poses_path + "' has " + std::to_string(poses->size()) + " poses but '" +
-                   times_path + "' has " + std::to_string(times.size()) + " times"};
+      return Error{"'" + poses_path + "' has " + std::to_string(poses->size()) + " poses but '" + times_path +
+                   "' has " + std::to_string(times.size()) + " times"};
   }
   Trajectory traj(poses->size());
   for (size_t i = 0; i < traj.size(); ++i) {

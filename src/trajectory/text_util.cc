@@ -7,8 +7,7 @@
 
 namespace dymslam::detail {
 
-Status forEachDataLine(const std::string& text,
-                       const std::function<Status(int, const std::string&)>& fn) {
+Status forEachDataLine(const std::string& text, const std::function<Status(int, const std::string&)>& fn) {
   size_t pos = 0;
   int line_no = 0;
   while (pos <= text.size()) {
@@ -49,5 +48,14 @@ bool parseNumbers(const std::string& line, std::vector<double>* out, const char*
 }
 
 std::string where(const std::string& name, int line) { return name + ":" + std::to_string(line); }
+
+std::string excerpt(const std::string& line) {
+  std::string out;
+  for (char ch : line) {
+    if (out.size() >= 80) return out + "...";
+    out += (static_cast<unsigned char>(ch) < 32 && ch != '\t') ? '?' : ch;
+  }
+  return out;
+}
 
 }  // namespace dymslam::detail

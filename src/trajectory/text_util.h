@@ -11,13 +11,15 @@ namespace dymslam::detail {
 
 // Calls fn(line_number, line) for each line that is not blank and does not
 // start (after whitespace) with '#'. Stops at the first error fn returns.
-Status forEachDataLine(const std::string& text,
-                       const std::function<Status(int, const std::string&)>& fn);
+Status forEachDataLine(const std::string& text, const std::function<Status(int, const std::string&)>& fn);
 
 // Splits `line` on whitespace and the characters in `seps` and parses every
 // token as a double; false if a token is not a finite number.
 bool parseNumbers(const std::string& line, std::vector<double>* out, const char* seps = "");
 
 std::string where(const std::string& name, int line);
+
+// The line for an error message: control characters shown as '?', at most 80 characters.
+std::string excerpt(const std::string& line);
 
 }  // namespace dymslam::detail

@@ -12,7 +12,7 @@ Result<std::vector<double>> readTimes(const std::string& path) {
   std::vector<double> v;
   Status s = detail::forEachDataLine(*text, [&](int line, const std::string& l) -> Status {
     if (!detail::parseNumbers(l, &v) || v.size() != 1)
-      return Error{detail::where(path, line) + ": expected one timestamp, got '" + l + "'"};
+      return Error{detail::where(path, line) + ": expected one timestamp, got '" + detail::excerpt(l) + "'"};
     times.push_back(v[0]);
     return Status::Ok();
   });

@@ -11,8 +11,8 @@ std::string formatTumLine(double t, const SE3& T) {
   const Eigen::Quaterniond q(T.rotation());
   const Eigen::Vector3d p = T.translation();
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g", t, p.x(), p.y(),
-                p.z(), q.x(), q.y(), q.z(), q.w());
+  std::snprintf(buf, sizeof(buf), "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g", t, p.x(), p.y(), p.z(), q.x(),
+                q.y(), q.z(), q.w());
   return buf;
 }
 
@@ -31,7 +31,7 @@ Result<Trajectory> parseTum(const std::string& text, const std::string& name) {
   std::vector<double> v;
   Status s = detail::forEachDataLine(text, [&](int line, const std::string& l) -> Status {
     if (!detail::parseNumbers(l, &v))
-      return Error{detail::where(name, line) + ": not a number in '" + l + "'"};
+      return Error{detail::where(name, line) + ": not a number in '" + detail::excerpt(l) + "'"};
     if (v.size() != 8)
       return Error{detail::where(name, line) + ": expected 8 numbers (t tx ty tz qx qy qz qw), got " +
                    std::to_string(v.size())};

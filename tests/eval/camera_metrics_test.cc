@@ -1,9 +1,10 @@
+#include "dymslam/eval/camera_metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "dymslam/eval/association.h"
-#include "dymslam/eval/camera_metrics.h"
 #include "dymslam/eval/evaluate.h"
 
 namespace dymslam {
@@ -13,9 +14,9 @@ constexpr double kDeg = M_PI / 180.0;
 
 SE3 pose(const Eigen::Vector3d& t, double yaw = 0, double pitch = 0) {
   SE3 T = SE3::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() = t;
   return T;
 }
@@ -65,7 +66,8 @@ TEST(CameraMetrics, ConstantShiftGivesUnalignedAteOnly) {
 TEST(CameraMetrics, OneDegreeRotationPerturbation) {
   const auto gt = curvedPath(40);
   std::vector<SE3> est;
-  const Eigen::Matrix3d dR = Eigen::AngleAxisd(1.0 * kDeg, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d dR =
+      Eigen::AngleAxisd(1.0 * kDeg, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   for (const auto& T : gt) {
     SE3 E = T;
     E.linear() = T.linear() * dR;

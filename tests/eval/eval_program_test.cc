@@ -7,10 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <set>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/eval/run_output.h"
@@ -28,8 +27,8 @@ const std::map<int, int> kIds = {{1, 7}, {2, 3}};  // GT id -> estimated id
 
 struct Perturbation {
   Eigen::Vector3d camera_shift = Eigen::Vector3d::Zero();
-  double obj1_noise = 0.0;                 // +-d along object 1's x, alternating
-  std::set<int> obj1_dropped_frames;       // frames without an object-1 estimate
+  double obj1_noise = 0.0;            // +-d along object 1's x, alternating
+  std::set<int> obj1_dropped_frames;  // frames without an object-1 estimate
   bool obj2_mask_odd_frames_dropped = false;
   bool masks = true, objects = true;
 };
@@ -66,7 +65,8 @@ class EvalProgram : public ::testing::Test {
           if (gid == 1) N.translation().x() = (k++ % 2 ? p.obj1_noise : -p.obj1_noise);
           t.push_back({o.t, o.T_world_object * N * offset_});
         }
-        EXPECT_TRUE(writeTum(run + "/objects/" + std::to_string(kIds.at(gid)) + "/trajectory_tum.txt", t).ok());
+        EXPECT_TRUE(
+            writeTum(run + "/objects/" + std::to_string(kIds.at(gid)) + "/trajectory_tum.txt", t).ok());
       }
     }
     if (p.masks) {
@@ -146,8 +146,8 @@ TEST_F(EvalProgram, PerturbedCopyGivesExpectedValues) {
   p.obj2_mask_odd_frames_dropped = true;
   const std::string run = writeRun(p);
   // A false object far away.
-  ASSERT_TRUE(writeTum(run + "/objects/99/trajectory_tum.txt",
-                       {{0.0, SE3(Eigen::Translation3d(100, 0, 0))}}).ok());
+  ASSERT_TRUE(
+      writeTum(run + "/objects/99/trajectory_tum.txt", {{0.0, SE3(Eigen::Translation3d(100, 0, 0))}}).ok());
   const nlohmann::json j = evaluate(run);
   const auto& c = j["camera"];
   EXPECT_NEAR(c["ate_rmse_unaligned_m"].get<double>(), 0.1, 1e-6);

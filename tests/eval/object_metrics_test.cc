@@ -1,3 +1,5 @@
+#include "dymslam/eval/object_metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -5,7 +7,6 @@
 #include "dymslam/eval/camera_metrics.h"
 #include "dymslam/eval/mask_metrics.h"
 #include "dymslam/eval/object_association.h"
-#include "dymslam/eval/object_metrics.h"
 
 namespace dymslam {
 namespace {

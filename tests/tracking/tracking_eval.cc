@@ -1,10 +1,11 @@
 // Scratch evaluation: runs the tracker over a dev_* sequence and prints ATE,
-// rotation errors and per-stage timing. Usage: tracking_eval <sequence_dir> [n_frames]
+// rotation errors and per-stage timing. Usage: tracking_eval <sequence_dir> [n_frames] [step]
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/core/utility.hpp>
 
 #include "dymslam/core/profiler.h"
@@ -15,7 +16,7 @@ using namespace dymslam;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s <sequence_dir> [n_frames]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s <sequence_dir> [n_frames] [step]\n", argv[0]);
     return 2;
   }
   cv::setNumThreads(1);
@@ -27,13 +28,24 @@ int main(int argc, char** argv) {
   }
   int n = static_cast<int>(gt.size());
   if (argc > 2) n = std::min(n, std::atoi(argv[2]));
+  const int step = argc > 3 ? std::max(1, std::atoi(argv[3])) : 1;  // frame subsampling (faster motion)
   Profiler prof;
   TrackerParams params;
+  if (const char* yaml = std::getenv("TRACKER_SETTINGS")) {  // optional OpenCV YAML with Tracker.* keys
+    cv::FileStorage fs(yaml, cv::FileStorage::READ);
+    const Status s = fs.isOpened() ? params.load(fs.root()) : Status(Error{std::string("cannot open ") + yaml});
+    if (!s.ok()) {
+      std::fprintf(stderr, "%s\n", s.message().c_str());
+      return 1;
+    }
+  }
   Tracker tracker(test::devRig(), params, &prof);
   std::vector<SE3> est;
   int lost = 0, kfs = 0;
   double sum_inl = 0;
-  for (int i = 0; i < n; ++i) {
+  std::vector<SE3> gt_used;
+  for (int i = 0; i < n; i += step) {
+    gt_used.push_back(gt[i]);
     StereoFrame f;
     f.index = i;
     f.timestamp = i / 15.0;
@@ -50,8 +62,8 @@ int main(int argc, char** argv) {
                   t.features.size(), t.n_inliers, tracker.mapSize(), d.translation().norm());
     }
   }
-  gt.resize(n);
-  const test::TrajectoryErrors e = test::scoreTrajectory(est, gt);
+  n = static_cast<int>(est.size());
+  const test::TrajectoryErrors e = test::scoreTrajectory(est, gt_used);
   std::printf("frames=%d lost=%d keyframes=%d mean_inliers=%.0f path=%.2f m\n", n, lost, kfs, sum_inl / n,
               e.path_length_m);
   std::printf("ATE=%.2f cm (%.3f %% of path) rot_rmse=%.3f deg rpe_rot=%.4f deg rpe_trans=%.2f mm\n",

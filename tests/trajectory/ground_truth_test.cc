@@ -1,3 +1,5 @@
+#include "dymslam/trajectory/ground_truth.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -6,7 +8,6 @@
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/trajectory/euroc.h"
-#include "dymslam/trajectory/ground_truth.h"
 
 namespace dymslam {
 namespace {
@@ -52,8 +53,8 @@ TEST(Objects, ErrorsNameTheLine) {
 
 TEST(SequenceGroundTruth, LoadsDirectory) {
   const std::string dir = tempDir();
-  ASSERT_TRUE(writeFileAtomic(dir + "/poses.txt",
-                              "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0.1 0 1 0 0 0 0 1 0.2\n").ok());
+  ASSERT_TRUE(
+      writeFileAtomic(dir + "/poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0.1 0 1 0 0 0 0 1 0.2\n").ok());
   ASSERT_TRUE(writeFileAtomic(dir + "/times.txt", "0\n0.5\n").ok());
   ASSERT_TRUE(writeFileAtomic(dir + "/objects.txt", kObjects).ok());
   Result<SequenceGroundTruth> gt = loadSequenceGroundTruth(dir);
@@ -100,7 +101,8 @@ TEST(Euroc, CameraPosesRelativeToFirst) {
       "1403636579813555456,1,0,0,0.70710678118,0,0,0.70710678118,0\n";
   ASSERT_TRUE(writeFileAtomic(dir + "/mav0/state_groundtruth_estimate0/data.csv", csv).ok());
   ASSERT_TRUE(writeFileAtomic(dir + "/mav0/cam0/sensor.yaml",
-                              "T_BS:\n  data: [1,0,0,0, 0,1,0,0.5, 0,0,1,0, 0,0,0,1]\n").ok());
+                              "T_BS:\n  data: [1,0,0,0, 0,1,0,0.5, 0,0,1,0, 0,0,0,1]\n")
+                  .ok());
   ASSERT_TRUE(isEurocDir(dir));
   Result<Trajectory> r = loadEurocCameraGroundTruth(dir);
   ASSERT_TRUE(r.ok()) << r.message();

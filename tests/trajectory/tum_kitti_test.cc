@@ -22,10 +22,10 @@ std::string tempDir() {
 
 SE3 makePose(double ax, double ay, double az, double tx, double ty, double tz) {
   SE3 T = SE3::Identity();
-  T.linear() = (Eigen::AngleAxisd(az, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(ay, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(ax, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(az, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ay, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(ax, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() << tx, ty, tz;
   return T;
 }

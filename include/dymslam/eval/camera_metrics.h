@@ -55,7 +55,6 @@ struct KittiRelativeError {
   std::optional<double> r_rel_deg_per_100m;
   int segments = 0;
 };
-KittiRelativeError kittiRelativeError(const std::vector<SE3>& gt, const std::vector<SE3>& est,
-                                      int step = 10);
+KittiRelativeError kittiRelativeError(const std::vector<SE3>& gt, const std::vector<SE3>& est, int step = 10);
 
 }  // namespace dymslam

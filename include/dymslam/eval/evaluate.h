@@ -14,10 +14,10 @@
 namespace dymslam {
 
 struct EvalOptions {
-  double time_tolerance_s = 0.0;   // <= 0: half the median GT frame period
-  int min_visible_pixels = 500;    // frames that count for tracked_fraction
-  double min_mask_iou = 0.05;      // run-level IoU needed to associate by masks
-  double max_assoc_dist_m = 2.0;   // trajectory association (no masks) gate
+  double time_tolerance_s = 0.0;  // <= 0: half the median GT frame period
+  int min_visible_pixels = 500;   // frames that count for tracked_fraction
+  double min_mask_iou = 0.05;     // run-level IoU needed to associate by masks
+  double max_assoc_dist_m = 2.0;  // trajectory association (no masks) gate
 };
 
 struct CameraResult {
@@ -40,10 +40,10 @@ struct CameraResult {
 struct ObjectResult {
   int gt_id = 0;
   std::optional<int> est_id;
-  std::string associated_by;  // "mask", "trajectory" or "" (not associated)
-  int frames_visible = 0;            // lines in objects.txt
-  int frames_visible_min_px = 0;     // ... with visible_pixels >= min_visible_pixels
-  int frames_tracked_min_px = 0;     // ... of those with an estimated pose
+  std::string associated_by;      // "mask", "trajectory" or "" (not associated)
+  int frames_visible = 0;         // lines in objects.txt
+  int frames_visible_min_px = 0;  // ... with visible_pixels >= min_visible_pixels
+  int frames_tracked_min_px = 0;  // ... of those with an estimated pose
   std::optional<double> tracked_fraction;
   int pose_pairs = 0;
   std::optional<double> pos_rmse_m, rot_rmse_deg;
@@ -59,9 +59,9 @@ struct EvalReport {
   double time_tolerance_s = 0.0;
   bool run_has_masks = false, run_has_objects = false;
   CameraResult camera;
-  std::vector<ObjectResult> objects;   // one per ground-truth object id
-  std::vector<int> estimated_ids;      // all ids seen in the run (trajectories, masks)
-  std::vector<int> false_objects;      // estimated ids associated with no GT object
+  std::vector<ObjectResult> objects;  // one per ground-truth object id
+  std::vector<int> estimated_ids;     // all ids seen in the run (trajectories, masks)
+  std::vector<int> false_objects;     // estimated ids associated with no GT object
 };
 
 // Camera metrics of an estimate against a ground truth (both world = first camera).

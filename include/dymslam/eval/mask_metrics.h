@@ -4,11 +4,10 @@
 #pragma once
 
 #include <map>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <utility>
-
-#include <opencv2/core/mat.hpp>
 
 #include "dymslam/core/result.h"
 

@@ -27,8 +27,7 @@ std::vector<AssociationCandidate> maskCandidates(const MaskOverlap& overlap, dou
 // matched by time (tolerance in s); score = -mean distance; pairs with fewer
 // than min_common frames or a mean distance above max_mean_dist_m are dropped.
 std::vector<AssociationCandidate> trajectoryCandidates(const ObjectTracks& gt,
-                                                       const std::map<int, Trajectory>& est,
-                                                       double tolerance, double max_mean_dist_m,
-                                                       int min_common = 3);
+                                                       const std::map<int, Trajectory>& est, double tolerance,
+                                                       double max_mean_dist_m, int min_common = 3);
 
 }  // namespace dymslam

@@ -29,9 +29,9 @@ Result<ObjectTracks> parseObjects(const std::string& text, const std::vector<dou
 Result<ObjectTracks> readObjects(const std::string& path, const std::vector<double>& times);
 
 struct SequenceGroundTruth {
-  Trajectory camera;       // T_world_cam per frame (index = frame)
-  ObjectTracks objects;    // empty when there is no objects.txt
-  std::string masks_dir;   // "<dir>/masks" when it exists, else empty
+  Trajectory camera;      // T_world_cam per frame (index = frame)
+  ObjectTracks objects;   // empty when there is no objects.txt
+  std::string masks_dir;  // "<dir>/masks" when it exists, else empty
 };
 
 // Loads <dir>/poses.txt and <dir>/times.txt (required), <dir>/objects.txt
