@@ -27,8 +27,11 @@ CameraResult evaluateCamera(const Trajectory& est, const Trajectory& gt, double 
   r.ate_error_m = translationErrors(G, E, r.alignment);
   r.ate_rmse_m = rmse(r.ate_error_m);
   r.ate_rmse_unaligned_m = rmse(translationErrors(G, E));
-  r.rot_rmse_deg = rmse(rotationErrorsDeg(G, E, r.alignment));
-  r.rot_rmse_unaligned_deg = rmse(rotationErrorsDeg(G, E));
+  // Both trajectories share the world frame (the first camera), so the rotation
+  // error needs no alignment; the aligned value is skewed on short or straight
+  // paths, where positions fix the alignment's rotation poorly.
+  r.rot_rmse_deg = rmse(rotationErrorsDeg(G, E));
+  r.rot_rmse_aligned_deg = rmse(rotationErrorsDeg(G, E, r.alignment));
   r.sim3_scale = sim3Scale(G, E);
   const RelativeError rpe = relativePoseError(G, E);
   r.rpe_trans_rmse_m = rpe.trans_rmse_m;

@@ -26,7 +26,7 @@ std::string reportToJson(const EvalReport& r) {
   cam["ate_rmse_m"] = opt(c.ate_rmse_m);
   cam["ate_rmse_unaligned_m"] = opt(c.ate_rmse_unaligned_m);
   cam["rot_rmse_deg"] = opt(c.rot_rmse_deg);
-  cam["rot_rmse_unaligned_deg"] = opt(c.rot_rmse_unaligned_deg);
+  cam["rot_rmse_aligned_deg"] = opt(c.rot_rmse_aligned_deg);
   cam["sim3_scale"] = opt(c.sim3_scale);
   cam["rpe_trans_rmse_m"] = opt(c.rpe_trans_rmse_m);
   cam["rpe_rot_rmse_deg"] = opt(c.rpe_rot_rmse_deg);

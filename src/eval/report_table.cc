@@ -28,8 +28,8 @@ std::string formatReport(const EvalReport& r) {
     << " estimated poses, tolerance " << fmt(std::optional<double>(r.time_tolerance_s), "%.4f") << " s)\n";
   s << row("ATE RMSE, SE(3)-aligned [m]", fmt(c.ate_rmse_m))
     << row("ATE RMSE, unaligned [m]", fmt(c.ate_rmse_unaligned_m))
-    << row("rotation RMSE, aligned [deg]", fmt(c.rot_rmse_deg, "%.3f"))
-    << row("rotation RMSE, unaligned [deg]", fmt(c.rot_rmse_unaligned_deg, "%.3f"))
+    << row("rotation RMSE [deg]", fmt(c.rot_rmse_deg, "%.3f"))
+    << row("rotation RMSE, SE(3)-aligned [deg]", fmt(c.rot_rmse_aligned_deg, "%.3f"))
     << row("Sim(3) scale", fmt(c.sim3_scale, "%.4f"))
     << row("RPE translation RMSE [m/frame]", fmt(c.rpe_trans_rmse_m))
     << row("RPE rotation RMSE [deg/frame]", fmt(c.rpe_rot_rmse_deg, "%.3f"))

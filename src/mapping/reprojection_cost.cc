@@ -26,11 +26,12 @@ Mat33 projectionJacobian(const PinholeStereo& c, const Eigen::Vector3d& pc) {
 
 void transformPoint(const double* pose, const double* p_world, double* p_cam, double* d_pose,
                     double* d_point) {
-  Eigen::Map<const Eigen::Quaterniond> q(pose);
-  Eigen::Map<const Eigen::Vector3d> t(pose + 4);
-  Eigen::Map<const Eigen::Vector3d> p(p_world);
+  const Eigen::Map<const Eigen::Quaterniond> q(pose);
+  const Eigen::Map<const Eigen::Vector3d> t(pose + 4);
+  const Eigen::Map<const Eigen::Vector3d> p(p_world);
   const Eigen::Matrix3d R = q.toRotationMatrix();
-  Eigen::Map<Eigen::Vector3d>(p_cam) = R * p + t;
+  Eigen::Map<Eigen::Vector3d> pc(p_cam);
+  pc = R * p + t;
   if (d_pose) {
     // R(q) p = p + 2w (v x p) + 2 v x (v x p) for q = (v, w) (the same polynomial as Eigen's).
     const Eigen::Vector3d v = q.vec();
@@ -43,7 +44,10 @@ void transformPoint(const double* pose, const double* p_world, double* p_cam, do
     J.block<3, 1>(0, 3) = 2.0 * v.cross(p);
     J.block<3, 3>(0, 4).setIdentity();
   }
-  if (d_point) Eigen::Map<Mat33>(d_point) = R;
+  if (d_point) {
+    Eigen::Map<Mat33> Jp(d_point);
+    Jp = R;
+  }
 }
 
 StereoReprojectionCost::StereoReprojectionCost(const PinholeStereo& cam, const Eigen::Vector3d& measurement,
@@ -68,8 +72,14 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
   residuals[2] = (u - cam_.bf * iz - z_[2]) * inv_sigma_;
   if (!jacobians) return true;
   const Mat33 Jp = projectionJacobian(cam_, pc) * inv_sigma_;
-  if (want_pose) Eigen::Map<Mat37>(jacobians[0]) = Jp * d_pose;
-  if (want_point) Eigen::Map<Mat33>(jacobians[1]) = Jp * d_point;
+  if (want_pose) {
+    Eigen::Map<Mat37> J(jacobians[0]);
+    J = Jp * d_pose;
+  }
+  if (want_point) {
+    Eigen::Map<Mat33> J(jacobians[1]);
+    J = Jp * d_point;
+  }
   return true;
 }
 
@@ -93,8 +103,14 @@ bool MonoReprojectionCost::Evaluate(double const* const* parameters, double* res
   if (!jacobians) return true;
   const Eigen::Matrix<double, 2, 3, Eigen::RowMajor> Jp =
       projectionJacobian(cam_, pc).topRows<2>() * inv_sigma_;
-  if (want_pose) Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>>(jacobians[0]) = Jp * d_pose;
-  if (want_point) Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(jacobians[1]) = Jp * d_point;
+  if (want_pose) {
+    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
+    J = Jp * d_pose;
+  }
+  if (want_point) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(jacobians[1]);
+    J = Jp * d_point;
+  }
   return true;
 }
 

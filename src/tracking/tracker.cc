@@ -172,8 +172,7 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
   std::vector<int> feat_of_obs;
   obs.reserve(out->features.size());
   for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
-    Feature& f = out->features[i];
-    f.inlier = false;
+    const Feature& f = out->features[i];
     if (f.label != 0) continue;
     auto it = map_.find(f.track_id);
     if (it == map_.end()) continue;
@@ -197,7 +196,8 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
   opt.seed = params_.seed + static_cast<std::uint32_t>(out->index);
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   PoseEstimate est = ransac ? estimatePose(rig_, obs, opt, &T_cw_pred) : refinePose(rig_, obs, T_cw_pred, opt);
-  if (!est.ok) return false;
+  if (!est.ok) return false;  // the features keep their flags from an earlier pass
+  for (auto& f : out->features) f.inlier = false;
   for (std::size_t k = 0; k < obs.size(); ++k) out->features[feat_of_obs[k]].inlier = est.inliers[k] != 0;
   out->n_inliers = est.n_inliers;
   *T_cw = est.T_cam_ref;
@@ -255,28 +255,14 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
   return n;
 }
 
-Eigen::Matrix3d Tracker::stereoInformation(const Feature& f) const {
-  // p = ((u-cx) Z/fx, (v-cy) Z/fy, Z), Z = bf / (u - ur); J = dp/d(u, v, ur).
-  const double d = f.kp.pt.x - f.u_right, bf = rig_.bf();
-  const double Z = bf / d, dZ = bf / (d * d);  // dZ/du = -dZ, dZ/dur = +dZ
-  const double xu = (f.kp.pt.x - rig_.cx) / rig_.fx, yv = (f.kp.pt.y - rig_.cy) / rig_.fy;
-  Eigen::Matrix3d J;
-  J << Z / rig_.fx - xu * dZ, 0, xu * dZ,  //
-      -yv * dZ, Z / rig_.fy, yv * dZ,       //
-      -dZ, 0, dZ;
-  const Eigen::Matrix3d Jinv = J.inverse();
-  return Jinv.transpose() * Jinv;
-}
-
 void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
   const SE3 T_wc = T_cw.inverse();
-  const Eigen::Matrix3d& R_wc = T_wc.linear();
+  const double bf = rig_.bf();
   auto addObservation = [&](const Feature& f, MapPoint* mp) {
-    const Eigen::Matrix3d info_w = R_wc * stereoInformation(f) * R_wc.transpose();
-    mp->info += info_w;
-    mp->info_vec += info_w * (T_wc * f.p_cur);
-    const Eigen::Vector3d p = mp->info.ldlt().solve(mp->info_vec);
-    if (p.allFinite()) mp->p_world = p;
+    const double disp = bf / f.depth;
+    const double w = disp * disp * disp * disp;  // sigma_Z ~ Z^2 / bf ~ 1 / disp^2
+    mp->p_world = (mp->weight * mp->p_world + w * (T_wc * f.p_cur)) / (mp->weight + w);
+    mp->weight += w;
   };
   for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
     const Feature& f = out->features[i];
@@ -294,7 +280,6 @@ void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
       }
     } else if (keyframe && f.hasDepth() && f.label == 0) {
       MapPoint mp;
-      mp.p_world = T_wc * f.p_cur;
       addObservation(f, &mp);
       mp.last_seen = out->index;
       std::memcpy(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i), 32);

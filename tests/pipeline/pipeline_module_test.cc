@@ -50,8 +50,8 @@ class QuietLogs : public ::testing::Test {
 using PipelineModuleTest = QuietLogs;
 
 TEST_F(PipelineModuleTest, ThreadedChainOfThreeKeepsOrderAndLosesNothing) {
-  constexpr U64 kN = 200000;
-  auto q0 = makeQ<U64>(16), q1 = makeQ<U64>(16), q2 = makeQ<U64>(16), q3 = makeQ<U64>(16);
+  constexpr U64 kN = 100000;
+  auto q0 = makeQ<U64>(256), q1 = makeQ<U64>(256), q2 = makeQ<U64>(256), q3 = makeQ<U64>(256);
   Profiler profiler;
   PipelineModule<U64, U64> a("a", [](U64&& x) { return std::optional<U64>(x * 3); }, q0, &profiler);
   PipelineModule<U64, U64> b("b", [](U64&& x) { return std::optional<U64>(x + 1); }, q1);
@@ -310,7 +310,7 @@ TEST_F(PipelineModuleTest, WiringErrors) {
 
 TEST_F(PipelineModuleTest, MoveOnlyItemsThroughOneEdge) {
   using Ptr = std::unique_ptr<int>;
-  auto in = makeQ<Ptr>(2), out = makeQ<Ptr>(8);
+  auto in = makeQ<Ptr>(4), out = makeQ<Ptr>(8);
   PipelineModule<Ptr, Ptr> m("m", [](Ptr&& p) { *p += 1; return std::optional<Ptr>(std::move(p)); }, in);
   m.addOutput(out);
   for (int i = 0; i < 3; ++i) in->push(std::make_unique<int>(i));

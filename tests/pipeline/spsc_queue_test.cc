@@ -146,7 +146,7 @@ TEST(SpscQueue, KeepNewestDropsOldItemsForSlowConsumer) {
   std::thread producer([&] {
     for (int i = 0; i < kN; ++i) {
       EXPECT_TRUE(q.push(int(i)));  // never blocks
-      if (i % 100 == 0) std::this_thread::sleep_for(100us);
+      if (i % 10 == 0) std::this_thread::sleep_for(100us);
     }
     q.close();
   });
@@ -156,7 +156,7 @@ TEST(SpscQueue, KeepNewestDropsOldItemsForSlowConsumer) {
     std::this_thread::sleep_for(1ms);  // much slower than the producer
   }
   producer.join();
-  ASSERT_FALSE(got.empty());
+  ASSERT_GT(got.size(), 2u);
   for (std::size_t i = 1; i < got.size(); ++i) EXPECT_LT(got[i - 1], got[i]);
   EXPECT_EQ(got.back(), kN - 1);  // the newest item survives
   EXPECT_GT(q.dropped(), 0u);
@@ -180,7 +180,8 @@ TEST(SpscQueue, KeepNewestSingleThreadReplaces) {
 TEST(SpscQueue, ThreadedStressKeepsOrder) {
   for (std::size_t capacity : {1u, 7u, 64u}) {
     SpscQueue<std::uint64_t> q(capacity);
-    constexpr std::uint64_t kN = 200000;
+    // Capacity 1 hands over every item through the semaphores: fewer items.
+    const std::uint64_t kN = capacity == 1 ? 20000 : 200000;
     std::thread producer([&] {
       for (std::uint64_t i = 0; i < kN; ++i) q.push(std::uint64_t(i));
       q.close();

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   Tracker tracker(test::devRig(), params, &prof);
   std::vector<SE3> est;
   int lost = 0, kfs = 0;
+  long obj_feats = 0, obj_inliers = 0, total_inliers = 0;
   double sum_inl = 0;
   std::vector<SE3> gt_used;
   for (int i = 0; i < n; i += step) {
@@ -52,6 +53,19 @@ int main(int argc, char** argv) {
     f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
     f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
     TrackedFrame t = tracker.track(f);
+    // Diagnostics from the ground-truth instance masks: features / inliers on moving objects.
+    char mname[64];
+    std::snprintf(mname, sizeof(mname), "/masks/%06d.png", i);
+    const cv::Mat mask = cv::imread(dir + mname, cv::IMREAD_GRAYSCALE);
+    if (!mask.empty()) {
+      for (const Feature& ft : t.features) {
+        const int m = mask.at<std::uint8_t>(cv::Point(ft.kp.pt));
+        if (m == 0 || m == 255) continue;
+        ++obj_feats;
+        obj_inliers += ft.inlier;
+      }
+      total_inliers += t.n_inliers;
+    }
     est.push_back(t.T_world_camera);
     lost += t.state == TrackingState::kLost;
     kfs += t.is_keyframe;
@@ -69,6 +83,8 @@ int main(int argc, char** argv) {
   std::printf("ATE=%.2f cm (%.3f %% of path) rot_rmse=%.3f deg rpe_rot=%.4f deg rpe_trans=%.2f mm\n",
               e.ate_rmse_m * 100, 100 * e.ate_rmse_m / std::max(1e-9, e.path_length_m), e.rot_rmse_deg,
               e.rpe_rot_rmse_deg, e.rpe_trans_rmse_m * 1000);
+  std::printf("features on moving objects: %ld, of them pose inliers: %ld (%.2f %% of all inliers)\n", obj_feats,
+              obj_inliers, 100.0 * obj_inliers / std::max(1L, total_inliers));
   std::printf("unaligned: ATE=%.2f cm rot_rmse=%.3f deg\n", e.ate_unaligned_m * 100, e.rot_unaligned_deg);
   std::printf("%s", prof.table().c_str());
   return 0;

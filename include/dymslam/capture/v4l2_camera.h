@@ -88,7 +88,7 @@ class V4l2Camera {
  private:
   V4l2Camera() = default;
   Status configure();
-  Status fail(const std::string& what, int err);
+  Error fail(const std::string& what, int err);
 
   struct Buffer {
     void* start = nullptr;

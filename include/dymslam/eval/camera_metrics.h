@@ -7,8 +7,9 @@
 //    or collinear) the rotation is the chordal mean of R_gt R_est^T instead.
 //  - ate_rmse_m: |t_gt - (S*T_est).t| RMSE (SE(3)-aligned ATE);
 //    ate_rmse_unaligned_m: |t_gt - t_est| RMSE.
-//  - rot_rmse_deg: RMS angle of R_gt^T R_S R_est (aligned);
-//    rot_rmse_unaligned_deg: RMS angle of R_gt^T R_est.
+//  - rotation errors: RMS angle of R_gt^T R_est. The evaluation reports this
+//    unaligned value as rot_rmse_deg (both worlds are the first camera frame)
+//    and the one after the alignment, R_gt^T R_S R_est, as rot_rmse_aligned_deg.
 //  - sim3_scale: the scale of a Sim(3) Umeyama alignment (information only).
 //  - RPE between consecutive associated poses: E = inv(inv(G_i) G_j) inv(E_i) E_j;
 //    rpe_trans_rmse_m = RMSE |E.t|, rpe_rot_rmse_deg = RMS angle(E).

@@ -24,7 +24,7 @@ struct CameraResult {
   int gt_frames = 0, est_poses = 0, matched = 0;
   int gt_frames_without_estimate = 0;
   std::optional<double> ate_rmse_m, ate_rmse_unaligned_m;
-  std::optional<double> rot_rmse_deg, rot_rmse_unaligned_deg;
+  std::optional<double> rot_rmse_deg, rot_rmse_aligned_deg;
   std::optional<double> sim3_scale;
   std::optional<double> rpe_trans_rmse_m, rpe_rot_rmse_deg;
   double path_length_m = 0.0;

@@ -1,12 +1,13 @@
-// Feature extraction: FAST corners bucketed on a grid, upright ORB descriptors,
-// and a fast Hamming distance.
+// Feature extraction: FAST corners bucketed on a grid, upright 256-bit BRIEF
+// descriptors (ORB-like binary tests on a box-smoothed 31x31 patch), and a fast
+// Hamming distance.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
 
 #include "dymslam/tracking/tracker_params.h"
 
@@ -20,8 +21,11 @@ class FeatureExtractor {
   void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors) const;
 
  private:
+  static constexpr int kPatchRadius = 15;
+  void describe(const cv::Mat& gray, const std::vector<cv::KeyPoint>& kps, cv::Mat* desc) const;
+
   TrackerParams params_;
-  cv::Ptr<cv::ORB> orb_;
+  std::array<std::array<int, 4>, 256> pattern_;  // (x1, y1, x2, y2) per binary test
 };
 
 inline int hammingDistance(const std::uint8_t* a, const std::uint8_t* b) {

@@ -42,10 +42,10 @@ class Tracker {
  private:
   struct MapPoint {
     Eigen::Vector3d p_world;
-    // Information form of the fused stereo observations (world frame, pixel sigma = 1):
-    // p_world = info^-1 * info_vec.
-    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d info_vec = Eigen::Vector3d::Zero();
+    // Fused stereo observations: weighted mean with weights ~ 1 / sigma_depth^2 (isotropic;
+    // a full-covariance fusion lets the camera's drift leak into the lateral positions and
+    // measured worse on dev_corridor).
+    double weight = 0;
     int n_inlier = 0;
     int outlier_streak = 0;
     std::uint64_t last_seen = 0;
@@ -57,8 +57,6 @@ class Tracker {
   bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
   int searchLocalMap(const SE3& T_cw, TrackedFrame* out);
   void updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out);
-  // Information matrix (camera frame) of a stereo point measured at (u, v, u_right).
-  Eigen::Matrix3d stereoInformation(const Feature& f) const;
 
   StereoRig rig_;
   TrackerParams params_;

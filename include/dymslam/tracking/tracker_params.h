@@ -10,13 +10,13 @@
 namespace dymslam {
 
 struct TrackerParams {
-  // --- features (FAST corners bucketed on a grid, upright ORB descriptors) ---
+  // --- features (FAST corners bucketed on a grid, upright BRIEF descriptors) ---
   int n_features = 1200;       // target number of features per image
   int grid_cols = 16;          // bucketing grid
   int grid_rows = 9;
   int fast_threshold = 20;     // strong corners; weaker ones fill cells that lack strong ones
   int fast_min_threshold = 7;  // weakest corner FAST detects
-  int border = 20;             // pixels kept free at the image border (>= ORB patch radius)
+  int border = 20;             // pixels kept free at the image border (>= descriptor patch radius 15 + 1)
 
   // --- stereo matching along rows ---
   double stereo_row_band = 2.0;      // |v_left - v_right| tolerance (px)

@@ -29,6 +29,8 @@ struct Feature {
   bool hasDepth() const { return depth > 0; }
 };
 
+// kInit: first frame (defines the world); kOk: pose estimated; kLost: too few inliers, the
+// pose is the constant-velocity prediction; kRelocalised: reserved (not produced yet).
 enum class TrackingState { kInit, kOk, kLost, kRelocalised };
 
 const char* toString(TrackingState s);

@@ -1,0 +1,71 @@
+// Local bundle adjustment (Ceres, analytic stereo/mono reprojection Jacobians)
+// over a sliding window of keyframes of one map. Thread-free: solve() works on a
+// snapshot without holding any lock; run() takes the window, solves and commits
+// the result under the map's lock, so other threads may take snapshots meanwhile.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <string>
+
+#include "dymslam/core/result.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/mapping/map.h"
+
+namespace dymslam {
+
+struct BaParams {
+  int window_size = 7;             // newest keyframes that move
+  int max_iterations = 10;         // per pass
+  double time_budget_ms = 0;       // wall-clock limit of both passes together; 0: none
+  double huber_stereo = std::sqrt(7.815);  // Huber delta on the whitened residual (3-DoF chi2, 95 %)
+  double huber_mono = std::sqrt(5.991);    // 2-DoF
+  double chi2_stereo = 7.815;      // observations above are outliers (removed after the solve)
+  double chi2_mono = 5.991;
+  bool second_pass = true;         // re-solve without the outliers (as ORB-SLAM)
+  bool always_fix_oldest = false;  // fix the oldest window keyframe even when outside keyframes are fixed
+  double min_depth = 1e-3;         // observations of points closer than this (or behind) are outliers
+  int num_threads = 1;
+  // Names every bad value.
+  Status check() const;
+};
+
+struct BaResult {
+  int iterations = 0;          // Ceres iterations, both passes
+  double initial_cost = 0;     // Ceres cost (robustified) before the first pass
+  double final_cost = 0;       // after the last pass (the second pass lacks the outliers)
+  double time_ms = 0;          // wall-clock time of solve()
+  int keyframes_optimised = 0;
+  int keyframes_fixed = 0;
+  int points_optimised = 0;
+  int observations = 0;        // residuals of the first pass
+  int outliers_removed = 0;    // observations marked outlier (erased by run())
+  bool aborted = false;        // the abort flag cut the solve short
+  bool sparse = false;         // SPARSE_SCHUR (SuiteSparse) was used, else DENSE_SCHUR
+  std::string termination;     // Ceres' message of the last pass
+};
+
+class LocalBundleAdjuster {
+ public:
+  LocalBundleAdjuster(const StereoRig& rig, BaParams params);
+
+  // Optimises `window` (as from Map::localWindow): every keyframe not in window.fixed
+  // moves, except the oldest window keyframe when nothing else fixes the gauge (or
+  // always_fix_oldest); every point with a stereo or >= 2 observations moves.
+  // `abort` (may be null) is polled after every iteration: when set, the solve stops
+  // with the state of the last accepted iteration. Fills `commit` (if not null) with the
+  // new poses / points and the outlier observations to erase.
+  BaResult solve(const MapSnapshot& window, const std::atomic<bool>* abort, MapCommit* commit) const;
+
+  // localWindow(window_size) of `map`, solve, commit (under the map's lock). Edits to the
+  // map between the two are kept, except the poses / positions the solve overwrites.
+  BaResult run(Map& map, const std::atomic<bool>* abort = nullptr) const;
+
+  const BaParams& params() const { return params_; }
+
+ private:
+  StereoRig rig_;
+  BaParams params_;
+};
+
+}  // namespace dymslam

@@ -1,0 +1,9 @@
+add_library(dymslam_mapping
+  atlas.cc
+  local_bundle_adjuster.cc
+  map.cc
+  reprojection_cost.cc
+)
+target_link_libraries(dymslam_mapping
+  PUBLIC dymslam_core Eigen3::Eigen
+  PRIVATE Ceres::ceres)
