@@ -80,7 +80,7 @@ void CaptureThread::run() {
   for (;;) {
     if (stop_.load(std::memory_order_acquire)) return finish(Status::Ok(), "stopped");
     if (output_->closed()) return finish(Status::Ok(), "queue closed");
-    if (options_.max_frames > 0 && delivered_.load() >= options_.max_frames)
+    if (options_.max_frames > 0 && delivered_.load() + gaps_.load() >= options_.max_frames)
       return finish(Status::Ok(), "frame limit");
     const auto now = Clock::now();
     if (options_.max_duration_s > 0 && std::chrono::duration<double>(now - t0).count() >= options_.max_duration_s)

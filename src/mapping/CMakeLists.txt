@@ -1,9 +1,11 @@
 add_library(dymslam_mapping
   atlas.cc
   local_bundle_adjuster.cc
+  local_mapper.cc
+  local_mapper_params.cc
   map.cc
   reprojection_cost.cc
 )
 target_link_libraries(dymslam_mapping
-  PUBLIC dymslam_core Eigen3::Eigen
+  PUBLIC dymslam_core dymslam_tracking Eigen3::Eigen
   PRIVATE Ceres::ceres)

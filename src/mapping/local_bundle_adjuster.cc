@@ -43,7 +43,8 @@ struct Residual {
   KeyframeId kf;
   MapPointId pt;
   Observation obs;
-  bool outlier = false;
+  bool outlier = false;  // left out of the next pass; erased after the solve
+  bool invalid = false;  // behind the camera at the start: an outlier for good
 };
 
 double elapsedMs(Clock::time_point t0) {
@@ -118,11 +119,11 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
     for (const Observation& o : kf.observations) {
       auto it = pt_index.find(o.point);
       if (it == pt_index.end()) continue;
-      Residual x{pi, it->second, id, o.point, o, false};
+      Residual x{pi, it->second, id, o.point, o, false, false};
       Eigen::Vector3d pc;
       mapping_internal::transformPoint(poses[pi].data(), points[it->second].data(), pc.data(), nullptr, nullptr);
       if (!(pc.z() >= params_.min_depth) || !(o.sigma > 0)) {
-        x.outlier = true;
+        x.outlier = x.invalid = true;
       } else {
         ++pt_valid[it->second];
         if (o.stereo()) ++pt_stereo[it->second];
@@ -217,10 +218,12 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
     return true;
   };
 
-  auto classify = [&]() {
+  // Marks the observations whose chi2 at the current state exceeds the threshold; the last
+  // classification (final = true) also takes back earlier outliers that now fit.
+  auto classify = [&](bool final) {
     int n_out = 0;
     for (Residual& x : res) {
-      if (x.outlier) continue;
+      if (x.invalid || (x.outlier && !final)) continue;
       double e[3];
       const double* params[2] = {poses[x.pose].data(), points[x.point].data()};
       Eigen::Vector3d pc;
@@ -238,17 +241,16 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
         chi2 = e[0] * e[0] + e[1] * e[1];
         ok = ok && chi2 <= params_.chi2_mono;
       }
-      if (!ok) {
-        x.outlier = true;
-        ++n_out;
-      }
+      x.outlier = !ok;
+      if (!ok) ++n_out;
     }
     return n_out;
   };
 
   if (pass(true, true)) {
-    const int n_out = classify();
-    if (params_.second_pass && n_out > 0 && !abort_fired && pass(false, false)) classify();
+    const int n_out = classify(false);
+    if (params_.second_pass && n_out > 0 && !abort_fired) pass(false, false);
+    classify(true);
   }
   r.aborted = abort_fired;
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,41 +18,10 @@ bool strongerFirst(const cv::KeyPoint& a, const cv::KeyPoint& b) {
 }  // namespace
 
 FeatureExtractor::FeatureExtractor(const TrackerParams& params) : params_(params) {
-  // Upright BRIEF test pattern: 256 point pairs drawn once from an isotropic Gaussian
-  // (sigma = patch / 5, clipped to the 31x31 patch), fixed seed.
-  std::mt19937 rng(0x0b1ef);
-  std::normal_distribution<double> g(0.0, 31.0 / 5.0);
-  auto draw = [&] {
-    for (;;) {
-      const long v = std::lround(g(rng));
-      if (v >= -kPatchRadius && v <= kPatchRadius) return static_cast<int>(v);
-    }
-  };
-  for (auto& p : pattern_) p = {draw(), draw(), draw(), draw()};
-}
-
-void FeatureExtractor::describe(const cv::Mat& gray, const std::vector<cv::KeyPoint>& kps, cv::Mat* desc) const {
-  cv::Mat smooth;
-  cv::blur(gray, smooth, cv::Size(5, 5), cv::Point(-1, -1), cv::BORDER_REFLECT_101);
-  const int step = static_cast<int>(smooth.step1());
-  int offsets[256][2];
-  for (int k = 0; k < 256; ++k) {
-    offsets[k][0] = pattern_[k][1] * step + pattern_[k][0];
-    offsets[k][1] = pattern_[k][3] * step + pattern_[k][2];
-  }
-  desc->create(static_cast<int>(kps.size()), 32, CV_8U);
-  for (int i = 0; i < static_cast<int>(kps.size()); ++i) {
-    const std::uint8_t* c = smooth.ptr<std::uint8_t>(cvRound(kps[i].pt.y)) + cvRound(kps[i].pt.x);
-    std::uint8_t* d = desc->ptr<std::uint8_t>(i);
-    for (int b = 0; b < 32; ++b) {
-      int byte = 0;
-      for (int k = 0; k < 8; ++k) {
-        const int* o = offsets[8 * b + k];
-        byte |= (c[o[0]] < c[o[1]]) << k;
-      }
-      d[b] = static_cast<std::uint8_t>(byte);
-    }
-  }
+  // One pyramid level: descriptors on the full-resolution image only. With provided
+  // keypoints ORB keeps their angle, so angle = 0 gives upright (unsteered) descriptors.
+  orb_ = cv::ORB::create(params.n_features, 1.2f, 1, params.border - 1, 0, 2, cv::ORB::HARRIS_SCORE, 31,
+                         params.fast_threshold);
 }
 
 void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints,
@@ -106,7 +74,10 @@ void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* k
     return a.pt.x < b.pt.x;
   });
   if (keypoints->empty()) return;
-  describe(gray, *keypoints, descriptors);
+  cv::Mat desc;
+  orb_->compute(gray, *keypoints, desc);  // drops keypoints too close to the border (none here)
+  if (desc.empty()) keypoints->clear();
+  *descriptors = desc.empty() ? cv::Mat(0, 32, CV_8U) : desc;
 }
 
 }  // namespace dymslam

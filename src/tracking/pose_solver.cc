@@ -152,6 +152,11 @@ PoseEstimate estimatePose(const StereoRig& rig, const std::vector<PoseObservatio
   PoseEstimate fail;
   fail.inliers.assign(obs.size(), 0);
   if (prior) fail.T_cam_ref = *prior;
+  if (prior && opt.accept_prior_ratio <= 1.0 && !obs.empty()) {
+    PoseEstimate from_prior = refinePose(rig, obs, *prior, opt);
+    if (from_prior.ok && from_prior.n_inliers >= opt.accept_prior_ratio * static_cast<double>(obs.size()))
+      return from_prior;
+  }
   std::vector<int> sample_idx(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) sample_idx[i] = static_cast<int>(i);
   const cv::Matx33d K(rig.fx, 0, rig.cx, 0, rig.fy, rig.cy, 0, 0, 1);

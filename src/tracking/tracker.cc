@@ -193,8 +193,10 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
   opt.refine_rounds = ransac ? params_.refine_rounds : std::min(2, params_.refine_rounds);
   opt.refine_iterations = params_.refine_iterations;
   opt.min_inliers = params_.min_inliers;
+  opt.accept_prior_ratio = params_.accept_prior_ratio;
   opt.seed = params_.seed + static_cast<std::uint32_t>(out->index);
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
+  ScopedTimer timer(profiler_, ransac ? "track.pose.ransac" : "track.pose.refine");
   PoseEstimate est = ransac ? estimatePose(rig_, obs, opt, &T_cw_pred) : refinePose(rig_, obs, T_cw_pred, opt);
   if (!est.ok) return false;  // the features keep their flags from an earlier pass
   for (auto& f : out->features) f.inlier = false;
@@ -205,6 +207,7 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
 }
 
 int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
+  ScopedTimer timer(profiler_, "track.pose.local_map");
   std::vector<Feature>& cur = out->features;
   if (cur.empty() || params_.map_search_radius <= 0) return 0;
   // Map points not observed in this frame.
@@ -277,8 +280,9 @@ void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
         if (params_.fuse_observations && f.hasDepth()) addObservation(f, &mp);
       } else if (f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
         map_.erase(it);
+        dynamic_tracks_.insert(f.track_id);
       }
-    } else if (keyframe && f.hasDepth() && f.label == 0) {
+    } else if (keyframe && f.hasDepth() && f.label == 0 && !dynamic_tracks_.count(f.track_id)) {
       MapPoint mp;
       addObservation(f, &mp);
       mp.last_seen = out->index;
@@ -286,6 +290,11 @@ void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
       map_.emplace(f.track_id, mp);
     }
   }
+  // Forget ended tracks.
+  std::unordered_set<long> live;
+  for (const Feature& f : out->features)
+    if (dynamic_tracks_.count(f.track_id)) live.insert(f.track_id);
+  dynamic_tracks_.swap(live);
   for (auto it = map_.begin(); it != map_.end();) {
     if (out->index > it->second.last_seen + static_cast<std::uint64_t>(params_.map_keep_frames) ||
         labels_.count(it->first))

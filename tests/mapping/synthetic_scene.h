@@ -47,9 +47,10 @@ inline SE3 pathPose(int i) {
   return T;
 }
 
-// `n` points seen by keyframe `ref` of the path, depth 2..14 m.
-inline std::vector<Eigen::Vector3d> scenePoints(const StereoRig& rig, int n, int ref, std::mt19937* rng) {
-  std::uniform_real_distribution<double> u(30, rig.width - 30), v(30, rig.height - 30), d(2.0, 14.0);
+// `n` points seen by keyframe `ref` of the path, depth in [min_depth, max_depth] m.
+inline std::vector<Eigen::Vector3d> scenePoints(const StereoRig& rig, int n, int ref, std::mt19937* rng,
+                                                double min_depth = 1.5, double max_depth = 10.0) {
+  std::uniform_real_distribution<double> u(30, rig.width - 30), v(30, rig.height - 30), d(min_depth, max_depth);
   std::vector<Eigen::Vector3d> out;
   const SE3 T = pathPose(ref);
   for (int i = 0; i < n; ++i) {

@@ -102,7 +102,7 @@ struct Diamond {
     tracking.addOutput(tracked);
     seg.addOutput(to_ba);
     seg.addOutput(to_dense);
-    seg.addOutput<int>(feedback, [](const U64& x) { return std::optional<int>(int(x & 0xff)); });
+    seg.addOutput(feedback, [](const U64& x) { return std::optional<int>(int(x & 0xff)); });
     ba.addOutput(ba_out);
     dense.addOutput(dense_out);
   }

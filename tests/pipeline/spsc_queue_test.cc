@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -178,10 +179,10 @@ TEST(SpscQueue, KeepNewestSingleThreadReplaces) {
 }
 
 TEST(SpscQueue, ThreadedStressKeepsOrder) {
-  for (std::size_t capacity : {1u, 7u, 64u}) {
+  // Small capacities hand over items through the semaphores often: fewer items.
+  for (auto [capacity, kN] : {std::pair<std::size_t, std::uint64_t>{1, 20000}, {7, 50000}, {256, 300000}}) {
     SpscQueue<std::uint64_t> q(capacity);
-    // Capacity 1 hands over every item through the semaphores: fewer items.
-    const std::uint64_t kN = capacity == 1 ? 20000 : 200000;
+    const auto t0 = std::chrono::steady_clock::now();
     std::thread producer([&] {
       for (std::uint64_t i = 0; i < kN; ++i) q.push(std::uint64_t(i));
       q.close();
@@ -195,7 +196,18 @@ TEST(SpscQueue, ThreadedStressKeepsOrder) {
     producer.join();
     EXPECT_TRUE(in_order) << "capacity " << capacity;
     EXPECT_EQ(expected, kN) << "capacity " << capacity;
+    std::printf("capacity %zu: %llu items in %.0f ms\n", capacity, static_cast<unsigned long long>(kN),
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+}
+
+TEST(SpscQueue, TryPopLatestSkipsToNewest) {
+  SpscQueue<int> q(8);
+  EXPECT_FALSE(q.tryPopLatest());
+  for (int i = 1; i <= 5; ++i) q.push(int(i));
+  EXPECT_EQ(*q.tryPopLatest(), 5);
+  EXPECT_EQ(q.dropped(), 4u);
+  EXPECT_FALSE(q.tryPop());
 }
 
 TEST(SpscQueue, ParsePolicy) {

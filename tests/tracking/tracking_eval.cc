@@ -1,5 +1,6 @@
 // Scratch evaluation: runs the tracker over a dev_* sequence and prints ATE,
 // rotation errors and per-stage timing. Usage: tracking_eval <sequence_dir> [n_frames] [step]
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -7,12 +8,43 @@
 
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "dymslam/core/profiler.h"
 #include "dymslam/tracking/tracker.h"
 #include "sequence_util.h"
 
 using namespace dymslam;
+
+// Stress test: blackens the static background whose world point (ground-truth depth and
+// pose) lies right of the world x = x_keep plane (left image, and the same surface in the
+// right image), so that the moving objects carry a larger share of the features. The cut
+// is fixed in the world, so it moves like the static scene.
+static void blackenBackground(const std::string& dir, int i, double x_keep, const SE3& T_wc, StereoFrame* f) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
+  const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
+  std::snprintf(name, sizeof(name), "/depth/%06d.png", i);
+  const cv::Mat depth = cv::imread(dir + name, cv::IMREAD_UNCHANGED);
+  if (mask.empty() || depth.empty()) return;
+  const double bf = test::devRig().bf();
+  const StereoRig rig = test::devRig();
+  cv::Mat right_keep(f->right.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const int m = mask.at<std::uint8_t>(y, x);
+      const double z = depth.at<std::uint16_t>(y, x) / 1000.0;
+      const Eigen::Vector3d pc((x - rig.cx) * z / rig.fx, (y - rig.cy) * z / rig.fy, z);
+      const bool keep_px = (m != 0 && m != 255) || (z > 0 && (T_wc * pc).x() < x_keep);
+      if (keep_px && z > 0) {
+        const int xr = static_cast<int>(std::lround(x - bf / z));
+        for (int dx = -1; dx <= 1; ++dx)
+          if (xr + dx >= 0 && xr + dx < mask.cols) right_keep.at<std::uint8_t>(y, xr + dx) = 1;
+      }
+      if (!keep_px) f->left.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+    }
+  f->right.setTo(cv::Scalar(0, 0, 0), right_keep == 0);
+}
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -52,6 +84,7 @@ int main(int argc, char** argv) {
     f.timestamp = i / 15.0;
     f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
     f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    if (const char* keep = std::getenv("STRESS_KEEP")) blackenBackground(dir, i, std::atof(keep), gt[i], &f);
     TrackedFrame t = tracker.track(f);
     // Diagnostics from the ground-truth instance masks: features / inliers on moving objects.
     char mname[64];

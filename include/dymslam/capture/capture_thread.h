@@ -29,7 +29,7 @@
 namespace dymslam {
 
 struct CaptureOptions {
-  std::uint64_t max_frames = 0;  // stop after this many delivered frames (0: no limit)
+  std::uint64_t max_frames = 0;  // stop after this many camera frames, delivered + skipped by the driver (0: no limit)
   double max_duration_s = 0;     // stop after this long streaming (0: no limit)
   int poll_timeout_ms = 200;     // one wait for a frame
   double stall_timeout_s = 3.0;  // no frame for this long: error (device stalled)

@@ -6,9 +6,13 @@
 //   PipelineModule<Frame, Tracked> tracking(
 //       "tracking", [&](Frame&& f) { return tracker.process(std::move(f)); }, frames, &profiler);
 //   tracking.addOutput(tracked);                        // fan-out: add several
-//   seg.addOutput<Labels>(feedback, [](const SegOut& s) { return std::optional<Labels>(s.labels); });
+//   seg.addOutput(feedback, [](const SegOut& s) { return std::optional<Labels>(s.labels); });
 //   tracking.setStopToken(token);                        // one token for the whole run
-//   startAll({&tracking, &seg}); ...feed frames...; frames->close();
+//   startAll({&tracking, &seg});
+//   for (auto& f : frames_to_feed) {                     // the source: the caller's thread
+//     if (token.stopRequested() || !frames->push(std::move(f))) break;
+//   }
+//   frames->close();                                     // end of stream
 //   Status st = joinAll({&tracking, &seg});              // first failure, if any
 //
 // Per input item the processor returns an output (pushed to every output edge,
@@ -16,8 +20,8 @@
 // several edges: use shared_ptr for heavy data) or nullopt (nothing pushed).
 // A converting edge maps Out to another queue's type (nullopt = skip); use it
 // for the segmentation -> tracking label feedback. The upstream processor polls
-// that queue with tryPop() inside process(); make a feedback queue kKeepNewest so
-// the cycle can never block.
+// that queue with tryPop()/tryPopLatest() inside process(); make a feedback
+// queue kKeepNewest so the cycle can never block.
 //
 // Threaded mode: start() runs a std::thread (never detached) that pops the
 // input, processes and pushes until
@@ -79,6 +83,7 @@ class ModuleBase {
 
   const std::string& name() const { return name_; }
   // Shared abort flag for the run: polled between items, set on failure.
+  // Set before start().
   void setStopToken(StopToken token) { token_ = std::move(token); }
   const StopToken& stopToken() const { return token_; }
 
@@ -130,6 +135,11 @@ class ModuleBase {
   Status status_;
 };
 
+template <class T>
+struct NonDeduced {
+  using type = T;
+};
+
 template <class In, class Out>
 class PipelineModule : public ModuleBase {
  public:
@@ -148,9 +158,10 @@ class PipelineModule : public ModuleBase {
     edges_.push_back(std::make_unique<DirectEdge>(std::move(queue)));
     pending_.emplace_back();
   }
+  // A converting edge: U is deduced from the queue alone, so a lambda works.
   template <class U>
   void addOutput(std::shared_ptr<SpscQueue<U>> queue,
-                 std::function<std::optional<U>(const Out&)> convert) {
+                 typename NonDeduced<std::function<std::optional<U>(const Out&)>>::type convert) {
     edges_.push_back(std::make_unique<ConvertEdge<U>>(std::move(queue), std::move(convert)));
     pending_.emplace_back();
   }

@@ -34,7 +34,8 @@ class ProgressLine {
  public:
   using Clock = std::chrono::steady_clock;
 
-  // total = 0: unknown (no percentage/ETA). out = nullptr: std::cerr.
+  // total = 0: unknown (no percentage/ETA). out = nullptr: std::cerr (kAuto
+  // picks kTty only then, and only if stderr is a terminal).
   explicit ProgressLine(std::string label, std::size_t total = 0, ProgressOptions options = {},
                         std::ostream* out = nullptr);
   ~ProgressLine();  // finish() if not done yet

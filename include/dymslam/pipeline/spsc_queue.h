@@ -5,6 +5,7 @@
 //   producer:  q->push(std::move(frame));   // false once closed (item dropped)
 //              q->close();                  // end of stream
 //   consumer:  while (auto f = q->pop()) use(*f);   // nullopt = closed and drained
+//              q->tryPop() / q->popFor(10ms) / q->tryPopLatest()  // never / bounded wait
 //
 // Exactly one thread may push and exactly one thread may pop (they may be the
 // same thread in sequential mode). close(), closed(), dropped(), sizeApprox()
@@ -118,6 +119,19 @@ class SpscQueue {
     return std::nullopt;
   }
 
+  // Consumer, never waits: drains what is available now and returns the newest
+  // item (the others are discarded and counted in dropped()). For feedback
+  // edges polled by the upstream processor.
+  std::optional<T> tryPopLatest() {
+    std::optional<T> latest = tryPop();
+    if (!latest) return latest;
+    while (auto next = tryPop()) {
+      latest = std::move(next);
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+    }
+    return latest;
+  }
+
   // Consumer: like pop() but gives up after `timeout` (-> nullopt; use
   // finished() to tell end of stream from a timeout).
   template <class Rep, class Period>
@@ -146,7 +160,8 @@ class SpscQueue {
   // producer has closed; a hint from other threads.
   bool finished() const { return closed() && sizeApprox() == 0; }
 
-  // Items replaced before the consumer saw them (kKeepNewest only).
+  // Items discarded unseen: replaced in the kKeepNewest mailbox, or skipped by
+  // tryPopLatest().
   std::size_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
   // Items accepted by push/tryPush so far (including those later dropped).
   std::size_t pushed() const { return pushed_.load(std::memory_order_relaxed); }

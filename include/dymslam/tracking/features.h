@@ -1,13 +1,13 @@
-// Feature extraction: FAST corners bucketed on a grid, upright 256-bit BRIEF
-// descriptors (ORB-like binary tests on a box-smoothed 31x31 patch), and a fast
-// Hamming distance.
+// Feature extraction: FAST corners bucketed on a grid, upright ORB descriptors
+// (one pyramid level), and a fast Hamming distance.
 #pragma once
 
-#include <array>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
 
 #include "dymslam/tracking/tracker_params.h"
 
@@ -16,23 +16,25 @@ namespace dymslam {
 class FeatureExtractor {
  public:
   explicit FeatureExtractor(const TrackerParams& params);
-  // gray: CV_8UC1. Keypoints are spread over the grid (at most n_features), sorted by
-  // row then column; descriptors: one 32-byte row per keypoint. Blank images give none.
+  // gray: CV_8UC1. Keypoints are spread over the grid (a quota of ceil(n_features / cells)
+  // strongest FAST corners per cell), sorted by row then column; descriptors: one 32-byte row per keypoint. Blank images give none.
   void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors) const;
 
  private:
-  static constexpr int kPatchRadius = 15;
-  void describe(const cv::Mat& gray, const std::vector<cv::KeyPoint>& kps, cv::Mat* desc) const;
-
   TrackerParams params_;
-  std::array<std::array<int, 4>, 256> pattern_;  // (x1, y1, x2, y2) per binary test
+  cv::Ptr<cv::ORB> orb_;
 };
 
+// Hamming distance of two 32-byte descriptors (any alignment).
 inline int hammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
-  const auto* pa = reinterpret_cast<const std::uint64_t*>(a);
-  const auto* pb = reinterpret_cast<const std::uint64_t*>(b);
-  return __builtin_popcountll(pa[0] ^ pb[0]) + __builtin_popcountll(pa[1] ^ pb[1]) +
-         __builtin_popcountll(pa[2] ^ pb[2]) + __builtin_popcountll(pa[3] ^ pb[3]);
+  int d = 0;
+  for (int k = 0; k < 4; ++k) {
+    std::uint64_t x, y;
+    std::memcpy(&x, a + 8 * k, 8);
+    std::memcpy(&y, b + 8 * k, 8);
+    d += __builtin_popcountll(x ^ y);
+  }
+  return d;
 }
 
 }  // namespace dymslam

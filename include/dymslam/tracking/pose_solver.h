@@ -28,6 +28,9 @@ struct PoseSolverOptions {
   int refine_iterations = 8;
   int min_inliers = 15;
   std::uint32_t seed = 1;
+  // With a prior: refine from it first and skip RANSAC when at least this fraction of the
+  // observations end up inliers (> 1 disables the shortcut).
+  double accept_prior_ratio = 0.8;
 };
 
 struct PoseEstimate {
@@ -58,6 +61,8 @@ bool alignRigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::
 // RANSAC over P3P samples (3D point -> left pixel), scored by weighted
 // chi2 inliers over all observations; `prior` (if given) is tried as a hypothesis
 // too. Then robust refinement. ok = false with fewer than min_inliers inliers.
+// A prior that explains accept_prior_ratio of the observations is refined and returned
+// without sampling.
 PoseEstimate estimatePose(const StereoRig& rig, const std::vector<PoseObservation>& obs,
                           const PoseSolverOptions& options, const SE3* prior);
 

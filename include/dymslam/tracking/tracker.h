@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "dymslam/core/profiler.h"
@@ -69,6 +70,9 @@ class Tracker {
   SE3 velocity_ = SE3::Identity();      // T_cur_prev of the last step
   std::unordered_map<long, MapPoint> map_;
   std::map<long, int> labels_;
+  // Live tracks whose map point was dropped as a repeated outlier (likely on a moving
+  // object): they get no new map point while the track lasts.
+  std::unordered_set<long> dynamic_tracks_;
   long next_track_id_ = 0;
   int frames_since_kf_ = 0;
   int kf_tracked_ = 0;

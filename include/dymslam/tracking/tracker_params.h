@@ -10,13 +10,13 @@
 namespace dymslam {
 
 struct TrackerParams {
-  // --- features (FAST corners bucketed on a grid, upright BRIEF descriptors) ---
+  // --- features (FAST corners bucketed on a grid, upright ORB descriptors) ---
   int n_features = 1200;       // target number of features per image
   int grid_cols = 16;          // bucketing grid
   int grid_rows = 9;
   int fast_threshold = 20;     // strong corners; weaker ones fill cells that lack strong ones
   int fast_min_threshold = 7;  // weakest corner FAST detects
-  int border = 20;             // pixels kept free at the image border (>= descriptor patch radius 15 + 1)
+  int border = 20;             // pixels kept free at the image border (>= ORB patch radius 15 + 1)
 
   // --- stereo matching along rows ---
   double stereo_row_band = 2.0;      // |v_left - v_right| tolerance (px)
@@ -47,6 +47,8 @@ struct TrackerParams {
   int refine_rounds = 4;             // (Gauss-Newton, reclassify inliers) rounds
   int refine_iterations = 8;         // Gauss-Newton iterations per round
   int min_inliers = 15;              // fewer: the frame is kLost
+  double accept_prior_ratio = 0.8;   // skip RANSAC when the motion prediction explains this
+                                     // fraction of the map matches (> 1: always RANSAC)
   std::uint32_t seed = 12345;        // RANSAC seed (per frame: seed + frame index)
 
   // --- keyframes ---

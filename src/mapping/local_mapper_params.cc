@@ -1,0 +1,110 @@
+#include "dymslam/mapping/local_mapper_params.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace dymslam {
+namespace {
+
+constexpr const char* kPrefix = "LocalMapping.";
+
+class Reader {
+ public:
+  explicit Reader(const cv::FileNode& root) : root_(root) {}
+
+  void readInt(const char* name, int* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt()) return bad(name, "must be an integer");
+    *v = static_cast<int>(n);
+  }
+  void readDouble(const char* name, double* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
+    *v = static_cast<double>(n);
+  }
+  void readBool(const char* name, bool* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) return bad(name, "must be 0 or 1");
+    *v = static_cast<int>(n) != 0;
+  }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  cv::FileNode node(const char* name) const {
+    if (root_.empty() || !root_.isMap()) return cv::FileNode();
+    return root_[std::string(kPrefix) + name];
+  }
+  void bad(const char* name, const char* what) { errors_.push_back(std::string(kPrefix) + name + " " + what); }
+
+  cv::FileNode root_;
+  std::vector<std::string> errors_;
+};
+
+std::string join(const std::string& head, const std::vector<std::string>& e) {
+  std::string m = head;
+  for (std::size_t i = 0; i < e.size(); ++i) m += (i ? "; " : "") + e[i];
+  return m;
+}
+
+}  // namespace
+
+Status LocalMapperParams::load(const cv::FileNode& node) {
+  Reader r(node);
+  r.readDouble("min_depth", &min_depth);
+  r.readDouble("max_depth", &max_depth);
+  r.readDouble("octave_scale", &octave_scale);
+  r.readBool("fuse", &fuse);
+  r.readDouble("fuse_radius", &fuse_radius);
+  r.readInt("fuse_max_hamming", &fuse_max_hamming);
+  r.readInt("cull_min_observers", &cull_min_observers);
+  r.readInt("cull_after_keyframes", &cull_after_keyframes);
+  r.readBool("cull_keyframes", &cull_keyframes);
+  r.readDouble("kf_redundant_ratio", &kf_redundant_ratio);
+  r.readInt("kf_redundant_observers", &kf_redundant_observers);
+  r.readBool("ba", &ba);
+  r.readInt("window_size", &window_size);
+  r.readInt("ba_iterations", &ba_iterations);
+  r.readDouble("ba_time_budget_ms", &ba_time_budget_ms);
+  r.readInt("ba_threads", &ba_threads);
+  if (!r.errors().empty()) return Error{join("bad local mapping settings: ", r.errors())};
+  return check();
+}
+
+Status LocalMapperParams::check() const {
+  std::vector<std::string> e;
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) e.push_back(std::string(kPrefix) + what);
+  };
+  auto fin = [](double v) { return std::isfinite(v); };
+  need(fin(min_depth) && min_depth > 0, "min_depth must be > 0");
+  need(fin(max_depth) && max_depth > min_depth, "max_depth must be > min_depth");
+  need(fin(octave_scale) && octave_scale >= 1 && octave_scale <= 4, "octave_scale must be in [1, 4]");
+  need(fin(fuse_radius) && fuse_radius > 0 && fuse_radius <= 50, "fuse_radius must be in (0, 50]");
+  need(fuse_max_hamming >= 0 && fuse_max_hamming <= 256, "fuse_max_hamming must be in [0, 256]");
+  need(cull_min_observers >= 1 && cull_min_observers <= 100, "cull_min_observers must be in [1, 100]");
+  need(cull_after_keyframes >= 1 && cull_after_keyframes <= 1000, "cull_after_keyframes must be in [1, 1000]");
+  need(fin(kf_redundant_ratio) && kf_redundant_ratio > 0 && kf_redundant_ratio <= 1,
+       "kf_redundant_ratio must be in (0, 1]");
+  need(kf_redundant_observers >= 1 && kf_redundant_observers <= 100, "kf_redundant_observers must be in [1, 100]");
+  need(window_size >= 1 && window_size <= 1000, "window_size must be in [1, 1000] (got " + std::to_string(window_size) + ")");
+  need(ba_iterations >= 1 && ba_iterations <= 1000, "ba_iterations must be in [1, 1000]");
+  need(fin(ba_time_budget_ms) && ba_time_budget_ms >= 0, "ba_time_budget_ms must be >= 0 (0: no limit)");
+  need(ba_threads >= 1 && ba_threads <= 64, "ba_threads must be in [1, 64]");
+  if (e.empty()) return Status::Ok();
+  return Error{join("bad local mapping settings: ", e)};
+}
+
+BaParams LocalMapperParams::baParams() const {
+  BaParams p;
+  p.window_size = window_size;
+  p.max_iterations = ba_iterations;
+  p.time_budget_ms = ba_time_budget_ms;
+  p.num_threads = ba_threads;
+  return p;
+}
+
+}  // namespace dymslam

@@ -1,0 +1,589 @@
+// libfake_v4l2.so: an LD_PRELOAD shim that emulates a ZED in UVC mode at one
+// device path, so the real V4L2 capture code runs against it unchanged.
+//
+// Environment (read at each open of the device):
+//   FAKE_V4L2_DEVICE        path of the emulated node (default /dev/video42)
+//   FAKE_V4L2_SEQUENCE      KITTI-layout dir (image_2/image_3) served as side-by-side YUYV;
+//                           unset: a synthetic pattern
+//   FAKE_V4L2_FORMATS       offered YUYV sizes, e.g. "1344x376,2560x720" (default: the 4 ZED modes)
+//   FAKE_V4L2_LOOP=1        loop the sequence (default: stall after its last frame)
+//   FAKE_V4L2_MAX_FRAMES=N  produce at most N frames, then stall
+//   FAKE_V4L2_UNPLUG_AFTER=N  after N dequeued frames the device vanishes (ENODEV, POLLERR|POLLHUP)
+//   FAKE_V4L2_EIO_EVERY=N   every Nth frame comes back with V4L2_BUF_FLAG_ERROR
+// Frames are produced in real time at the negotiated rate (frame k at
+// STREAMON + (k+1)/fps, CLOCK_MONOTONIC, which is also its timestamp); a frame
+// that finds no queued buffer is dropped like a UVC driver does (a sequence gap).
+// v4l2_buffer.sequence = k, the served sequence frame is k (modulo its length with LOOP).
+#include <dlfcn.h>
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <poll.h>
+#include <stdarg.h>
+#include <sys/mman.h>
+#include <sys/select.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "fake_frames.h"
+
+namespace {
+
+template <class F>
+F real(const char* name) {
+  return reinterpret_cast<F>(::dlsym(RTLD_NEXT, name));
+}
+using OpenFn = int (*)(const char*, int, ...);
+using OpenatFn = int (*)(int, const char*, int, ...);
+using CloseFn = int (*)(int);
+using IoctlFn = int (*)(int, unsigned long, ...);
+using MmapFn = void* (*)(void*, size_t, int, int, int, off_t);
+using MunmapFn = int (*)(void*, size_t);
+using PollFn = int (*)(pollfd*, nfds_t, int);
+using SelectFn = int (*)(int, fd_set*, fd_set*, fd_set*, timeval*);
+
+double now() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+long envLong(const char* name, long def) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::strtol(v, nullptr, 10) : def;
+}
+std::string envStr(const char* name, const char* def) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : def;
+}
+std::string devicePath() { return envStr("FAKE_V4L2_DEVICE", "/dev/video42"); }
+
+struct Size {
+  int w, h;
+};
+
+std::vector<int> ratesFor(int w, int h) {
+  if (w == 1344 && h == 376) return {15, 30, 60, 100};
+  if (w == 2560 && h == 720) return {15, 30, 60};
+  if (w == 3840 && h == 1080) return {15, 30};
+  if (w == 4416 && h == 1242) return {15};
+  return {30};
+}
+
+struct Buf {
+  void* mem = nullptr;
+  size_t len = 0;
+  bool queued = false, done = false, mapped = false;
+  std::uint32_t sequence = 0, flags = 0, bytesused = 0;
+  double ts = 0;
+};
+
+struct Dev {
+  bool nonblock = false;
+  std::vector<Size> sizes;
+  Size fmt{1344, 376};
+  int fps = 30;
+  std::vector<Buf> bufs;
+  std::deque<int> queued, done;
+  bool streaming = false, gone = false;
+  double t_on = 0;
+  std::uint64_t next_k = 0, dequeued = 0;
+  long unplug_after = -1, eio_every = 0;
+  std::uint64_t limit = UINT64_MAX;
+  std::shared_ptr<fake_v4l2::FrameSource> source;
+};
+
+std::mutex g_mutex;
+std::map<int, Dev>* g_devs = nullptr;           // fd -> device (leaked on purpose: used at exit)
+std::map<void*, size_t>* g_mappings = nullptr;  // fake buffer memory
+
+Dev* find(int fd) {
+  if (!g_devs) return nullptr;
+  auto it = g_devs->find(fd);
+  return it == g_devs->end() ? nullptr : &it->second;
+}
+
+size_t pageAlign(size_t n) {
+  const size_t p = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  return (n + p - 1) / p * p;
+}
+
+void freeBuffers(Dev& d) {
+  for (Buf& b : d.bufs) {
+    if (b.mem && !b.mapped) {
+      real<MunmapFn>("munmap")(b.mem, b.len);
+      g_mappings->erase(b.mem);
+    }
+  }
+  d.bufs.clear();
+  d.queued.clear();
+  d.done.clear();
+}
+
+// Produces every frame due by `t` (UVC semantics: into the oldest queued buffer, else dropped).
+void advance(Dev& d, double t) {
+  if (!d.streaming || d.gone) return;
+  while (d.next_k < d.limit && d.t_on + double(d.next_k + 1) / d.fps <= t) {
+    const std::uint64_t k = d.next_k++;
+    if (d.queued.empty()) continue;  // no buffer: the driver drops the frame
+    const int i = d.queued.front();
+    d.queued.pop_front();
+    Buf& b = d.bufs[i];
+    b.queued = false;
+    b.done = true;
+    b.sequence = static_cast<std::uint32_t>(k);
+    b.ts = d.t_on + double(k + 1) / d.fps;
+    b.flags = 0;
+    const size_t stride = static_cast<size_t>(d.fmt.w) * 2;
+    b.bytesused = static_cast<std::uint32_t>(stride * d.fmt.h);
+    if (d.eio_every > 0 && (k + 1) % static_cast<std::uint64_t>(d.eio_every) == 0) {
+      b.flags = V4L2_BUF_FLAG_ERROR;
+      b.bytesused = 0;
+    } else {
+      d.source->render(k, d.fmt.w, d.fmt.h, stride, static_cast<std::uint8_t*>(b.mem));
+    }
+    d.done.push_back(i);
+  }
+}
+
+// When the next frame is due (or a large value when none will come).
+double nextDue(const Dev& d) {
+  if (!d.streaming || d.gone || d.next_k >= d.limit) return 1e300;
+  return d.t_on + double(d.next_k + 1) / d.fps;
+}
+
+int openFake(const char* path, int flags) {
+  const std::string p = devicePath();
+  if (!path || p != path) return -2;
+  Dev d;
+  d.nonblock = (flags & O_NONBLOCK) != 0;
+  const std::string formats = envStr("FAKE_V4L2_FORMATS", "1344x376,2560x720,3840x1080,4416x1242");
+  size_t pos = 0;
+  while (pos < formats.size()) {
+    size_t end = formats.find(',', pos);
+    if (end == std::string::npos) end = formats.size();
+    int w = 0, h = 0;
+    if (std::sscanf(formats.substr(pos, end - pos).c_str(), "%dx%d", &w, &h) == 2 && w > 0 && h > 0)
+      d.sizes.push_back({w, h});
+    pos = end + 1;
+  }
+  if (d.sizes.empty()) d.sizes.push_back({1344, 376});
+  d.fmt = d.sizes.front();
+  d.fps = ratesFor(d.fmt.w, d.fmt.h).front();
+  d.source = std::make_shared<fake_v4l2::FrameSource>(envStr("FAKE_V4L2_SEQUENCE", ""));
+  if (!d.source->ok()) {
+    errno = EIO;
+    return -1;
+  }
+  d.unplug_after = envLong("FAKE_V4L2_UNPLUG_AFTER", -1);
+  d.eio_every = envLong("FAKE_V4L2_EIO_EVERY", 0);
+  if (d.source->size() > 0 && envLong("FAKE_V4L2_LOOP", 0) == 0) d.limit = d.source->size();
+  const long max_frames = envLong("FAKE_V4L2_MAX_FRAMES", 0);
+  if (max_frames > 0) d.limit = std::min<std::uint64_t>(d.limit, static_cast<std::uint64_t>(max_frames));
+  const int fd = real<OpenFn>("open")("/dev/null", O_RDWR | O_CLOEXEC);
+  if (fd < 0) return -1;
+  std::lock_guard<std::mutex> lock(g_mutex);
+  if (!g_devs) g_devs = new std::map<int, Dev>();
+  if (!g_mappings) g_mappings = new std::map<void*, size_t>();
+  (*g_devs)[fd] = std::move(d);
+  return fd;
+}
+
+void fillBuffer(const Dev& d, int i, v4l2_buffer* b) {
+  const Buf& x = d.bufs[i];
+  b->index = static_cast<std::uint32_t>(i);
+  b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  b->memory = V4L2_MEMORY_MMAP;
+  b->length = static_cast<std::uint32_t>(x.len);
+  b->m.offset = static_cast<std::uint32_t>(i * x.len);
+  b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | (x.mapped ? V4L2_BUF_FLAG_MAPPED : 0) |
+             (x.queued ? V4L2_BUF_FLAG_QUEUED : 0) | (x.done ? V4L2_BUF_FLAG_DONE : 0);
+  b->field = V4L2_FIELD_NONE;
+}
+
+int fakeIoctl(Dev& d, unsigned long req, void* arg) {
+  if (d.gone) return ENODEV;
+  switch (req) {
+    case VIDIOC_QUERYCAP: {
+      auto* c = static_cast<v4l2_capability*>(arg);
+      std::memset(c, 0, sizeof(*c));
+      std::strcpy(reinterpret_cast<char*>(c->driver), "uvcvideo");
+      std::strcpy(reinterpret_cast<char*>(c->card), "ZED (fake V4L2)");
+      std::strcpy(reinterpret_cast<char*>(c->bus_info), "usb-fake-1");
+      c->version = 0x060100;
+      c->device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
+      c->capabilities = c->device_caps | V4L2_CAP_DEVICE_CAPS;
+      return 0;
+    }
+    case VIDIOC_ENUM_FMT: {
+      auto* f = static_cast<v4l2_fmtdesc*>(arg);
+      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || f->index != 0) return EINVAL;
+      f->pixelformat = V4L2_PIX_FMT_YUYV;
+      f->flags = 0;
+      std::strcpy(reinterpret_cast<char*>(f->description), "YUYV 4:2:2");
+      return 0;
+    }
+    case VIDIOC_ENUM_FRAMESIZES: {
+      auto* f = static_cast<v4l2_frmsizeenum*>(arg);
+      if (f->pixel_format != V4L2_PIX_FMT_YUYV || f->index >= d.sizes.size()) return EINVAL;
+      f->type = V4L2_FRMSIZE_TYPE_DISCRETE;
+      f->discrete.width = static_cast<std::uint32_t>(d.sizes[f->index].w);
+      f->discrete.height = static_cast<std::uint32_t>(d.sizes[f->index].h);
+      return 0;
+    }
+    case VIDIOC_ENUM_FRAMEINTERVALS: {
+      auto* f = static_cast<v4l2_frmivalenum*>(arg);
+      bool offered = false;
+      for (const Size& s : d.sizes) offered |= s.w == int(f->width) && s.h == int(f->height);
+      const std::vector<int> rates = ratesFor(int(f->width), int(f->height));
+      if (f->pixel_format != V4L2_PIX_FMT_YUYV || !offered || f->index >= rates.size()) return EINVAL;
+      f->type = V4L2_FRMIVAL_TYPE_DISCRETE;
+      f->discrete.numerator = 1;
+      f->discrete.denominator = static_cast<std::uint32_t>(rates[rates.size() - 1 - f->index]);
+      return 0;
+    }
+    case VIDIOC_G_FMT:
+    case VIDIOC_S_FMT:
+    case VIDIOC_TRY_FMT: {
+      auto* f = static_cast<v4l2_format*>(arg);
+      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return EINVAL;
+      Size s = d.fmt;
+      if (req != VIDIOC_G_FMT) {
+        if (req == VIDIOC_S_FMT && (d.streaming || !d.bufs.empty())) return EBUSY;
+        // Like a UVC driver: the nearest offered size, YUYV whatever was asked.
+        long best = -1;
+        for (const Size& c : d.sizes) {
+          const long diff = std::labs(long(c.w) * c.h - long(f->fmt.pix.width) * f->fmt.pix.height) +
+                            std::labs(long(c.w) - long(f->fmt.pix.width));
+          if (best < 0 || diff < best) {
+            best = diff;
+            s = c;
+          }
+        }
+        if (req == VIDIOC_S_FMT) {
+          d.fmt = s;
+          const std::vector<int> rates = ratesFor(s.w, s.h);
+          if (std::find(rates.begin(), rates.end(), d.fps) == rates.end()) d.fps = rates.front();
+        }
+      }
+      f->fmt.pix.width = static_cast<std::uint32_t>(s.w);
+      f->fmt.pix.height = static_cast<std::uint32_t>(s.h);
+      f->fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
+      f->fmt.pix.field = V4L2_FIELD_NONE;
+      f->fmt.pix.bytesperline = static_cast<std::uint32_t>(s.w * 2);
+      f->fmt.pix.sizeimage = static_cast<std::uint32_t>(s.w * 2 * s.h);
+      f->fmt.pix.colorspace = V4L2_COLORSPACE_SRGB;
+      return 0;
+    }
+    case VIDIOC_G_PARM:
+    case VIDIOC_S_PARM: {
+      auto* p = static_cast<v4l2_streamparm*>(arg);
+      if (p->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return EINVAL;
+      if (req == VIDIOC_S_PARM) {
+        if (d.streaming) return EBUSY;
+        const auto& tpf = p->parm.capture.timeperframe;
+        const double want = tpf.numerator ? double(tpf.denominator) / tpf.numerator : d.fps;
+        const std::vector<int> rates = ratesFor(d.fmt.w, d.fmt.h);
+        int best = rates.front();
+        for (int r : rates)
+          if (std::fabs(r - want) < std::fabs(best - want)) best = r;
+        d.fps = best;
+      }
+      std::memset(&p->parm, 0, sizeof(p->parm));
+      p->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
+      p->parm.capture.timeperframe.numerator = 1;
+      p->parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(d.fps);
+      return 0;
+    }
+    case VIDIOC_REQBUFS: {
+      auto* r = static_cast<v4l2_requestbuffers*>(arg);
+      if (r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || r->memory != V4L2_MEMORY_MMAP) return EINVAL;
+      if (d.streaming) return EBUSY;
+      freeBuffers(d);
+      if (r->count == 0) return 0;
+      r->count = std::min<std::uint32_t>(std::max<std::uint32_t>(r->count, 2), 16);
+      const size_t len = pageAlign(static_cast<size_t>(d.fmt.w) * 2 * d.fmt.h);
+      for (std::uint32_t i = 0; i < r->count; ++i) {
+        void* m = real<MmapFn>("mmap")(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED) return ENOMEM;
+        (*g_mappings)[m] = len;
+        Buf b;
+        b.mem = m;
+        b.len = len;
+        d.bufs.push_back(b);
+      }
+      return 0;
+    }
+    case VIDIOC_QUERYBUF: {
+      auto* b = static_cast<v4l2_buffer*>(arg);
+      if (b->index >= d.bufs.size()) return EINVAL;
+      fillBuffer(d, int(b->index), b);
+      return 0;
+    }
+    case VIDIOC_QBUF: {
+      auto* b = static_cast<v4l2_buffer*>(arg);
+      if (b->index >= d.bufs.size() || b->memory != V4L2_MEMORY_MMAP) return EINVAL;
+      Buf& x = d.bufs[b->index];
+      if (x.queued || x.done) return EINVAL;
+      x.queued = true;
+      d.queued.push_back(int(b->index));
+      fillBuffer(d, int(b->index), b);
+      return 0;
+    }
+    case VIDIOC_DQBUF: {
+      auto* b = static_cast<v4l2_buffer*>(arg);
+      if (!d.streaming) return EINVAL;
+      advance(d, now());
+      if (d.done.empty()) return EAGAIN;  // (blocking mode is handled by the caller)
+      const int i = d.done.front();
+      d.done.pop_front();
+      Buf& x = d.bufs[i];
+      x.done = false;
+      fillBuffer(d, i, b);
+      b->flags |= x.flags;
+      b->bytesused = x.bytesused;
+      b->sequence = x.sequence;
+      b->timestamp.tv_sec = static_cast<time_t>(std::floor(x.ts));
+      b->timestamp.tv_usec = static_cast<suseconds_t>((x.ts - std::floor(x.ts)) * 1e6);
+      ++d.dequeued;
+      if (d.unplug_after >= 0 && d.dequeued >= static_cast<std::uint64_t>(d.unplug_after)) d.gone = true;
+      return 0;
+    }
+    case VIDIOC_STREAMON:
+      if (d.bufs.empty()) return EINVAL;
+      if (!d.streaming) {
+        d.streaming = true;
+        d.t_on = now();
+        d.next_k = 0;
+      }
+      return 0;
+    case VIDIOC_STREAMOFF:
+      d.streaming = false;
+      for (Buf& x : d.bufs) x.queued = x.done = false;
+      d.queued.clear();
+      d.done.clear();
+      return 0;
+    default:
+      return ENOTTY;
+  }
+}
+
+// Readiness of a fake device for poll/select (with the mutex held).
+short fakeRevents(Dev& d, short events) {
+  if (d.gone) return POLLERR | POLLHUP;
+  if (!d.streaming) return POLLERR;
+  advance(d, now());
+  return d.done.empty() ? 0 : short(events & (POLLIN | POLLRDNORM));
+}
+
+}  // namespace
+
+extern "C" {
+
+int open(const char* path, int flags, ...) {
+  mode_t mode = 0;
+  if (flags & (O_CREAT | O_TMPFILE)) {
+    va_list ap;
+    va_start(ap, flags);
+    mode = va_arg(ap, mode_t);
+    va_end(ap);
+  }
+  const int fd = openFake(path, flags);
+  if (fd != -2) return fd;
+  return real<OpenFn>("open")(path, flags, mode);
+}
+
+int open64(const char* path, int flags, ...) {
+  mode_t mode = 0;
+  if (flags & (O_CREAT | O_TMPFILE)) {
+    va_list ap;
+    va_start(ap, flags);
+    mode = va_arg(ap, mode_t);
+    va_end(ap);
+  }
+  const int fd = openFake(path, flags);
+  if (fd != -2) return fd;
+  return real<OpenFn>("open64")(path, flags, mode);
+}
+
+int openat(int dirfd, const char* path, int flags, ...) {
+  mode_t mode = 0;
+  if (flags & (O_CREAT | O_TMPFILE)) {
+    va_list ap;
+    va_start(ap, flags);
+    mode = va_arg(ap, mode_t);
+    va_end(ap);
+  }
+  const int fd = openFake(path, flags);
+  if (fd != -2) return fd;
+  return real<OpenatFn>("openat")(dirfd, path, flags, mode);
+}
+
+int openat64(int dirfd, const char* path, int flags, ...) {
+  mode_t mode = 0;
+  if (flags & (O_CREAT | O_TMPFILE)) {
+    va_list ap;
+    va_start(ap, flags);
+    mode = va_arg(ap, mode_t);
+    va_end(ap);
+  }
+  const int fd = openFake(path, flags);
+  if (fd != -2) return fd;
+  return real<OpenatFn>("openat64")(dirfd, path, flags, mode);
+}
+
+int close(int fd) {
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (Dev* d = find(fd)) {
+      freeBuffers(*d);
+      g_devs->erase(fd);
+    }
+  }
+  return real<CloseFn>("close")(fd);
+}
+
+int ioctl(int fd, unsigned long req, ...) {
+  va_list ap;
+  va_start(ap, req);
+  void* arg = va_arg(ap, void*);
+  va_end(ap);
+  for (;;) {
+    int err;
+    bool nonblock = true;
+    {
+      std::lock_guard<std::mutex> lock(g_mutex);
+      Dev* d = find(fd);
+      if (!d) break;
+      err = fakeIoctl(*d, req, arg);
+      nonblock = d->nonblock;
+    }
+    if (err == EAGAIN && req == VIDIOC_DQBUF && !nonblock) {
+      ::usleep(1000);  // blocking fd: wait for the next frame
+      continue;
+    }
+    if (err == 0) return 0;
+    errno = err;
+    return -1;
+  }
+  return real<IoctlFn>("ioctl")(fd, req, arg);
+}
+
+void* mmap(void* addr, size_t len, int prot, int flags, int fd, off_t off) {
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (Dev* d = find(fd)) {
+      for (Buf& b : d->bufs) {
+        const size_t i = static_cast<size_t>(&b - d->bufs.data());
+        if (static_cast<size_t>(off) == i * b.len && len <= b.len) {
+          b.mapped = true;
+          return b.mem;
+        }
+      }
+      errno = EINVAL;
+      return MAP_FAILED;
+    }
+  }
+  return real<MmapFn>("mmap")(addr, len, prot, flags, fd, off);
+}
+
+void* mmap64(void* addr, size_t len, int prot, int flags, int fd, off_t off) {
+  return mmap(addr, len, prot, flags, fd, off);
+}
+
+int munmap(void* addr, size_t len) {
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (g_mappings && g_mappings->count(addr)) {
+      const size_t real_len = (*g_mappings)[addr];
+      for (auto& [fd, d] : *g_devs)
+        for (Buf& b : d.bufs)
+          if (b.mem == addr) {
+            b.mapped = false;  // still owned by the device: freed with its buffers
+            return 0;
+          }
+      g_mappings->erase(addr);  // device already closed: free now
+      return real<MunmapFn>("munmap")(addr, real_len);
+    }
+  }
+  return real<MunmapFn>("munmap")(addr, len);
+}
+
+int poll(pollfd* fds, nfds_t n, int timeout) {
+  bool any = false;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    for (nfds_t i = 0; i < n; ++i) any |= find(fds[i].fd) != nullptr;
+  }
+  if (!any) return real<PollFn>("poll")(fds, n, timeout);
+  const double deadline = timeout < 0 ? 1e300 : now() + timeout * 1e-3;
+  for (;;) {
+    int ready = 0;
+    double due = 1e300;
+    bool others = false;
+    for (nfds_t i = 0; i < n; ++i) {
+      std::unique_lock<std::mutex> lock(g_mutex);
+      if (Dev* d = find(fds[i].fd)) {
+        fds[i].revents = fakeRevents(*d, fds[i].events);
+        if (d->queued.size() > 0) due = std::min(due, nextDue(*d));
+      } else {
+        lock.unlock();
+        others = true;
+        real<PollFn>("poll")(&fds[i], 1, 0);
+      }
+      if (fds[i].revents) ++ready;
+    }
+    const double t = now();
+    if (ready > 0 || t >= deadline) return ready;
+    double wake = std::min(due, deadline);
+    if (others) wake = std::min(wake, t + 0.002);
+    wake = std::min(wake, t + 0.05);
+    if (wake > t) ::usleep(static_cast<useconds_t>((wake - t) * 1e6) + 1);
+  }
+}
+
+int select(int nfds, fd_set* rd, fd_set* wr, fd_set* ex, timeval* tv) {
+  std::vector<int> fake;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (g_devs)
+      for (auto& [fd, d] : *g_devs)
+        if (fd < nfds && rd && FD_ISSET(fd, rd)) fake.push_back(fd);
+  }
+  if (fake.empty()) return real<SelectFn>("select")(nfds, rd, wr, ex, tv);
+  // Only the fake descriptors are watched (enough for capture loops).
+  const double deadline = tv ? now() + tv->tv_sec + tv->tv_usec * 1e-6 : 1e300;
+  for (;;) {
+    int ready = 0;
+    fd_set out;
+    FD_ZERO(&out);
+    for (int fd : fake) {
+      std::lock_guard<std::mutex> lock(g_mutex);
+      Dev* d = find(fd);
+      if (!d || fakeRevents(*d, POLLIN)) {
+        FD_SET(fd, &out);
+        ++ready;
+      }
+    }
+    if (ready > 0 || now() >= deadline) {
+      if (rd) *rd = out;
+      if (wr) FD_ZERO(wr);
+      if (ex) FD_ZERO(ex);
+      return ready;
+    }
+    ::usleep(1000);
+  }
+}
+
+}  // extern "C"
