@@ -4,7 +4,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/scripts/install_deps.sh"
-"$here/scripts/build.sh"
+"$here/scripts/build.sh" dymslam_offline dymslam_eval_app
 seq="$here/Examples/data/corridor_short"
 out="$here/build/runs/corridor_short"
 "$here/build/bin/dymslam_offline" --sequence "$seq" --output "$out"
