@@ -42,7 +42,7 @@ find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwriterqueue.h RE
 # Module libraries, each in src/<module>/ with its headers in include/dymslam/<module>/.
 # The dependency graph between them is the architecture:
 #   core <- io, trajectory, pipeline <- output, eval, tracking <- system <- capture, Examples
-set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking mapping system capture)
+set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking mapping segmentation system capture)
 foreach(m ${DYMSLAM_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

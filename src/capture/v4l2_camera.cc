@@ -237,6 +237,7 @@ void V4l2Camera::stop() {
 }
 
 Result<bool> V4l2Camera::grab(const FrameCallback& fn, int timeout_ms) {
+  if (!pending_error_.empty()) return Error{pending_error_};
   if (disconnected_) return Error{"camera " + config_.device + ": disconnected"};
   if (!streaming_) return Error{"camera " + config_.device + ": grab() before start()"};
   using Clock = std::chrono::steady_clock;
@@ -320,9 +321,11 @@ Result<bool> V4l2Camera::grab(const FrameCallback& fn, int timeout_ms) {
     }
     if (xioctl(fd_, VIDIOC_QBUF, &buf) != 0) {
       const int err = errno;
-      return fail(std::string(isGone(err) ? "disconnected" : "VIDIOC_QBUF failed") + " after " +
-                      std::to_string(counters_.delivered) + " frames",
-                  err);
+      Error e = fail(std::string(isGone(err) ? "disconnected" : "VIDIOC_QBUF failed") + " after " +
+                         std::to_string(counters_.delivered) + " frames",
+                     err);
+      if (!usable) return e;
+      pending_error_ = e.message;  // this frame was delivered: report the failure on the next call
     }
     return usable;
   }

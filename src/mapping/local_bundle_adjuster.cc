@@ -145,7 +145,7 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
     if (!x.outlier && fixed[x.pose]) ++fixed_obs;
   if (params_.always_fix_oldest || fixed_obs < kMinFixedObservations) fixed[kf_index.at(oldest_window)] = true;
 
-  const bool sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
+  const bool sparse = !params_.dense_schur && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
   r.sparse = sparse;
   auto huber_stereo = std::make_unique<ceres::HuberLoss>(params_.huber_stereo);
   auto huber_mono = std::make_unique<ceres::HuberLoss>(params_.huber_mono);

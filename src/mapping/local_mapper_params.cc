@@ -70,6 +70,7 @@ Status LocalMapperParams::load(const cv::FileNode& node) {
   r.readInt("ba_iterations", &ba_iterations);
   r.readDouble("ba_time_budget_ms", &ba_time_budget_ms);
   r.readInt("ba_threads", &ba_threads);
+  r.readBool("ba_dense_schur", &ba_dense_schur);
   if (!r.errors().empty()) return Error{join("bad local mapping settings: ", r.errors())};
   return check();
 }
@@ -104,6 +105,7 @@ BaParams LocalMapperParams::baParams() const {
   p.max_iterations = ba_iterations;
   p.time_budget_ms = ba_time_budget_ms;
   p.num_threads = ba_threads;
+  p.dense_schur = ba_dense_schur;
   return p;
 }
 

@@ -258,7 +258,7 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
   return n;
 }
 
-void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
+void Tracker::updateMap(const SE3& T_cw, bool pose_ok, bool keyframe, TrackedFrame* out) {
   const SE3 T_wc = T_cw.inverse();
   const double bf = rig_.bf();
   auto addObservation = [&](const Feature& f, MapPoint* mp) {
@@ -278,7 +278,8 @@ void Tracker::updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out) {
         ++mp.n_inlier;
         mp.outlier_streak = 0;
         if (params_.fuse_observations && f.hasDepth()) addObservation(f, &mp);
-      } else if (f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
+      } else if (pose_ok && f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
+        // (no outlier counting on lost frames: the predicted pose proves nothing)
         map_.erase(it);
         dynamic_tracks_.insert(f.track_id);
       }
@@ -354,7 +355,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
             n_tracked < params_.kf_min_tracked_ratio * kf_tracked_;
   if (out.features.empty()) kf = false;
   out.is_keyframe = kf;
-  updateMap(T_cw, kf, &out);
+  updateMap(T_cw, ok, kf, &out);
   if (kf) {
     frames_since_kf_ = 0;
     int n_map = 0;

@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,7 +29,9 @@ inline std::string binDir() { return DYMSLAM_BIN_DIR; }
 // Sets FAKE_V4L2_* for the scope (and clears the ones not given).
 class FakeCameraEnv {
  public:
-  explicit FakeCameraEnv(std::map<std::string, std::string> vars) {
+  using Vars = std::initializer_list<std::pair<std::string, std::string>>;
+  FakeCameraEnv() : FakeCameraEnv(Vars{}) {}
+  explicit FakeCameraEnv(Vars vars) {
     for (const char* k : {"FAKE_V4L2_SEQUENCE", "FAKE_V4L2_FORMATS", "FAKE_V4L2_LOOP", "FAKE_V4L2_MAX_FRAMES",
                           "FAKE_V4L2_UNPLUG_AFTER", "FAKE_V4L2_EIO_EVERY"})
       ::unsetenv(k);

@@ -83,7 +83,7 @@ TEST(V4l2Camera, StreamsFramesWithKernelTimestampsAndSequence) {
 }
 
 TEST(V4l2Camera, NegotiatesEachZedMode) {
-  FakeCameraEnv env({});
+  FakeCameraEnv env;
   for (ZedResolution r : {ZedResolution::kHD720, ZedResolution::kHD1080, ZedResolution::kHD2K}) {
     CameraConfig c = vga();
     c.width = zedFrameSize(r).width;
@@ -114,7 +114,7 @@ TEST(V4l2Camera, RefusedFormatIsAClearError) {
 }
 
 TEST(V4l2Camera, MissingDeviceIsAClearError) {
-  FakeCameraEnv env({});
+  FakeCameraEnv env;
   CameraConfig c = vga();
   c.device = "/dev/video_does_not_exist";
   auto cam = V4l2Camera::open(c);

@@ -242,7 +242,8 @@ TEST(Map, ConcurrentSnapshotsAndCommits) {
     }
   });
   long next_track = 1000;
-  for (int it = 0; it < 300; ++it) {
+  while (snapshots == 0) std::this_thread::yield();  // the reader runs
+  for (int it = 0; it < 300 || (snapshots < 200 && it < 200000); ++it) {
     MapCommit c;
     for (KeyframeId id : k) {
       SE3 T = at(0);
@@ -253,9 +254,14 @@ TEST(Map, ConcurrentSnapshotsAndCommits) {
     m->commit(c);
     // Structural edits as well: a new point, then erase it again.
     Result<MapPointId> q = m->addPoint(k[it % 5], obs(1, 1, 0.5), Eigen::Vector3d(0, 0, 3), Descriptor{}, next_track++);
-    ASSERT_TRUE(q.ok());
-    ASSERT_TRUE(m->addObservation(k[(it + 2) % 5], obs(1, 1, 0.5, *q)).ok());
-    if (it % 2) ASSERT_TRUE(m->erasePoint(*q).ok());
+    if (!q.ok()) {
+      ADD_FAILURE() << q.message();
+      break;
+    }
+    EXPECT_TRUE(m->addObservation(k[(it + 2) % 5], obs(1, 1, 0.5, *q)).ok());
+    if (it % 2 || it > 1000) {
+      EXPECT_TRUE(m->erasePoint(*q).ok());
+    }
   }
   done = true;
   reader.join();

@@ -215,6 +215,24 @@ TEST(LocalBundleAdjuster, WithoutBaThePosesStayWrong) {
   EXPECT_GT(r0, 0.05);
 }
 
+TEST(LocalBundleAdjuster, DenseSchurGivesTheSameSolution) {
+  SceneSpec s;
+  s.seed = 4;
+  Scene a = makeScene(s);
+  Scene b = makeScene(s);
+  BaParams p;
+  p.max_iterations = 30;
+  const BaResult ra = LocalBundleAdjuster(testRig(), p).run(*a.map);
+  p.dense_schur = true;
+  const BaResult rb = LocalBundleAdjuster(testRig(), p).run(*b.map);
+  EXPECT_FALSE(rb.sparse);
+  EXPECT_EQ(ra.outliers_removed, rb.outliers_removed);
+  for (KeyframeId id : a.kfs) {
+    const SE3 Ta = a.map->keyframe(id)->T_world_kf, Tb = b.map->keyframe(id)->T_world_kf;
+    EXPECT_LT((Ta.translation() - Tb.translation()).norm(), 1e-5);
+  }
+}
+
 TEST(LocalBundleAdjuster, AbortFlagStopsEarly) {
   SceneSpec s;
   s.seed = 3;
@@ -254,6 +272,30 @@ TEST(LocalBundleAdjuster, AbortFromAnotherThread) {
   t.join();
   EXPECT_TRUE(a.map->checkConsistency().ok());
   EXPECT_GE(r.iterations, 0);
+}
+
+TEST(LocalBundleAdjuster, CommitIsSafeWhileAnotherThreadTakesSnapshots) {
+  SceneSpec s;
+  s.seed = 8;
+  Scene sc = makeScene(s);
+  LocalBundleAdjuster ba(testRig(), BaParams{});
+  std::atomic<bool> done(false);
+  std::atomic<int> n(0), bad(0);
+  std::thread reader([&] {
+    while (!done || n == 0) {
+      const MapSnapshot w = sc.map->localWindow(7);
+      for (const auto& [id, kf] : w.keyframes)
+        for (const Observation& o : kf.observations)
+          if (!w.points.count(o.point) || !w.points.at(o.point).p_world.allFinite()) ++bad;
+      ++n;
+    }
+  });
+  for (int i = 0; i < 3; ++i) ba.run(*sc.map);
+  done = true;
+  reader.join();
+  EXPECT_EQ(bad, 0);
+  EXPECT_GT(n, 0);
+  EXPECT_TRUE(sc.map->checkConsistency().ok());
 }
 
 TEST(LocalBundleAdjuster, TimeBudgetIsRespected) {
@@ -299,6 +341,7 @@ TEST(BaParams, CheckNamesEveryBadValue) {
 }  // namespace
 }  // namespace dymslam
 namespace dymslam { namespace {
+// Measurement aid (not a test): pose errors over seeds; WIDE=1 for the wide rig.
 TEST(LocalBundleAdjuster, DISABLED_SeedSweep) {
   for (unsigned seed = 1; seed <= 12; ++seed) {
     SceneSpec s; s.seed = seed; if (getenv("WIDE")) s.rig = wideRig();
@@ -308,6 +351,25 @@ TEST(LocalBundleAdjuster, DISABLED_SeedSweep) {
     const BaResult r = ba.run(*sc.map);
     double t1, r1; poseErrors(sc, &t1, &r1);
     std::cout << seed << " " << t1 * 1000 << " mm " << r1 << " deg " << r.time_ms << " ms it " << r.iterations << " out " << r.outliers_removed << "/" << sc.outliers.size() << "\n";
+  }
+}
+}}
+namespace dymslam { namespace {
+// Timing aid (not a test): default BaParams, window 7, tracking-like start (1 cm / 0.2 deg),
+// 150 / 300 points per keyframe; median of 5 runs.
+TEST(LocalBundleAdjuster, DISABLED_Timing) {
+  for (int n : {150, 300}) {
+    std::vector<double> ms;
+    int obs = 0, it = 0;
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      SceneSpec s; s.seed = seed; s.n_points = n; s.pose_trans = 0.01; s.pose_rot_deg = 0.2; s.point_noise = 0.02;
+      Scene sc = makeScene(s);
+      LocalBundleAdjuster ba(s.rig, BaParams{});
+      const BaResult r = ba.run(*sc.map);
+      ms.push_back(r.time_ms); obs = r.observations; it = r.iterations;
+    }
+    std::sort(ms.begin(), ms.end());
+    std::cout << n << " points: " << obs / 7 << " obs/kf, median " << ms[2] << " ms (min " << ms[0] << ", max " << ms[4] << "), iterations " << it << "\n";
   }
 }
 }}

@@ -147,6 +147,27 @@ TEST(PoseSolver, RansacIgnoresSecondMotionAndOutliers) {
   EXPECT_EQ(e.inliers, e2.inliers);
 }
 
+TEST(PoseSolver, GoodPriorShortcutAndRansacAgree) {
+  const StereoRig r = rig();
+  const SE3 T_cw = makePose(0.02, -0.05, 0.01, 0.05, -0.02, -0.12);
+  Scene s = makeScene(T_cw, 0.5, 9);
+  // Keep the static points and a few outliers: a good prior explains > 70 %.
+  std::vector<PoseObservation> obs;
+  for (std::size_t i = 0; i < s.obs.size(); ++i)
+    if (s.kind[i] != 1) obs.push_back(s.obs[i]);
+  const SE3 prior = makePose(0.002, 0.001, 0.0, 0.01, 0.0, 0.005) * T_cw;
+  PoseSolverOptions opt;
+  const PoseEstimate shortcut = estimatePose(r, obs, opt, &prior);
+  opt.accept_prior_ratio = 2.0;  // always sample
+  const PoseEstimate sampled = estimatePose(r, obs, opt, &prior);
+  ASSERT_TRUE(shortcut.ok);
+  ASSERT_TRUE(sampled.ok);
+  for (const PoseEstimate* e : {&shortcut, &sampled}) {
+    EXPECT_LT(rotErrDeg(e->T_cam_ref, T_cw), 0.05);
+    EXPECT_LT((e->T_cam_ref.translation() - T_cw.translation()).norm(), 0.005);
+  }
+}
+
 TEST(PoseSolver, RefineConvergesToExactPoseWithoutNoise) {
   const StereoRig r = rig();
   const SE3 T_cw = makePose(0.05, 0.1, -0.03, 0.2, 0.1, 0.3);

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
@@ -100,6 +101,36 @@ inline TrajectoryErrors scoreTrajectory(const std::vector<SE3>& est, const std::
   e.rpe_rot_rmse_deg = std::sqrt(srr / (n - 1));
   e.rpe_trans_rmse_m = std::sqrt(srt / (n - 1));
   return e;
+}
+
+// Stress test: blackens the static background whose world point (ground-truth depth and
+// pose) lies right of the world x = x_keep plane (left image, and the same surface in the
+// right image), so that the moving objects carry a larger share of the features. The cut
+// is fixed in the world, so it moves like the static scene.
+inline void blackenBackground(const std::string& dir, int i, double x_keep, const SE3& T_wc, StereoFrame* f) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
+  const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
+  std::snprintf(name, sizeof(name), "/depth/%06d.png", i);
+  const cv::Mat depth = cv::imread(dir + name, cv::IMREAD_UNCHANGED);
+  if (mask.empty() || depth.empty()) return;
+  const double bf = devRig().bf();
+  const StereoRig rig = devRig();
+  cv::Mat right_keep(f->right.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const int m = mask.at<std::uint8_t>(y, x);
+      const double z = depth.at<std::uint16_t>(y, x) / 1000.0;
+      const Eigen::Vector3d pc((x - rig.cx) * z / rig.fx, (y - rig.cy) * z / rig.fy, z);
+      const bool keep_px = (m != 0 && m != 255) || (z > 0 && (T_wc * pc).x() < x_keep);
+      if (keep_px && z > 0) {
+        const int xr = static_cast<int>(std::lround(x - bf / z));
+        for (int dx = -1; dx <= 1; ++dx)
+          if (xr + dx >= 0 && xr + dx < mask.cols) right_keep.at<std::uint8_t>(y, xr + dx) = 1;
+      }
+      if (!keep_px) f->left.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+    }
+  f->right.setTo(cv::Scalar(0, 0, 0), right_keep == 0);
 }
 
 }  // namespace dymslam::test

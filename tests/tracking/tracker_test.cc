@@ -1,5 +1,6 @@
 #include "dymslam/tracking/tracker.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -17,7 +18,9 @@ struct RunResult {
   std::vector<TrackingState> states;
 };
 
-RunResult runSequence(const std::string& name, int n_frames, const TrackerParams& params = TrackerParams()) {
+// stress_x_keep: if finite, the static background beyond world x = stress_x_keep is blackened.
+RunResult runSequence(const std::string& name, int n_frames, const TrackerParams& params = TrackerParams(),
+                      double stress_x_keep = NAN) {
   RunResult r;
   const std::string dir = kData + "/" + name;
   test::loadPoses(dir + "/poses.txt", &r.gt);
@@ -30,6 +33,7 @@ RunResult runSequence(const std::string& name, int n_frames, const TrackerParams
     f.timestamp = i / 15.0;
     f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
     f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    if (std::isfinite(stress_x_keep)) test::blackenBackground(dir, i, stress_x_keep, r.gt[i], &f);
     const TrackedFrame t = tracker.track(f);
     r.est.push_back(t.T_world_camera);
     r.states.push_back(t.state);
@@ -119,7 +123,7 @@ TEST(Tracker, CorridorFirst60Frames) {
   const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
   std::printf("corridor[0,60): ATE %.2f cm rot %.3f deg rpe_rot %.4f deg\n", e.ate_rmse_m * 100,
               e.rot_unaligned_deg, e.rpe_rot_rmse_deg);
-  EXPECT_LT(e.ate_rmse_m, 0.013);
+  EXPECT_LT(e.ate_rmse_m, 0.006);  // full-sequence target 1.3 cm
   EXPECT_LT(e.rot_unaligned_deg, 0.45);
   for (std::size_t i = 1; i < r.states.size(); ++i) EXPECT_EQ(r.states[i], TrackingState::kOk) << i;
 }
@@ -132,6 +136,18 @@ TEST(Tracker, TurntableNotDraggedByMovingObjects) {
               e.ate_unaligned_m * 100, e.rot_unaligned_deg);
   EXPECT_LT(e.ate_rmse_m, 0.01);
   EXPECT_LT(e.ate_unaligned_m, 0.01);
+  EXPECT_LT(e.rot_unaligned_deg, 0.3);
+}
+
+TEST(Tracker, TurntableWithPartOfTheBackgroundRemoved) {
+  // The moving objects carry a larger share of the features: the pose must still follow
+  // the static scene.
+  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  const RunResult r = runSequence("dev_turntable", 90, TrackerParams(), 0.0);
+  const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
+  std::printf("turntable stress: ATE %.2f cm (unaligned %.2f cm) rot %.3f deg\n", e.ate_rmse_m * 100,
+              e.ate_unaligned_m * 100, e.rot_unaligned_deg);
+  EXPECT_LT(e.ate_rmse_m, 0.01);
   EXPECT_LT(e.rot_unaligned_deg, 0.3);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -15,36 +16,6 @@
 #include "sequence_util.h"
 
 using namespace dymslam;
-
-// Stress test: blackens the static background whose world point (ground-truth depth and
-// pose) lies right of the world x = x_keep plane (left image, and the same surface in the
-// right image), so that the moving objects carry a larger share of the features. The cut
-// is fixed in the world, so it moves like the static scene.
-static void blackenBackground(const std::string& dir, int i, double x_keep, const SE3& T_wc, StereoFrame* f) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
-  const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
-  std::snprintf(name, sizeof(name), "/depth/%06d.png", i);
-  const cv::Mat depth = cv::imread(dir + name, cv::IMREAD_UNCHANGED);
-  if (mask.empty() || depth.empty()) return;
-  const double bf = test::devRig().bf();
-  const StereoRig rig = test::devRig();
-  cv::Mat right_keep(f->right.size(), CV_8U, cv::Scalar(0));
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) {
-      const int m = mask.at<std::uint8_t>(y, x);
-      const double z = depth.at<std::uint16_t>(y, x) / 1000.0;
-      const Eigen::Vector3d pc((x - rig.cx) * z / rig.fx, (y - rig.cy) * z / rig.fy, z);
-      const bool keep_px = (m != 0 && m != 255) || (z > 0 && (T_wc * pc).x() < x_keep);
-      if (keep_px && z > 0) {
-        const int xr = static_cast<int>(std::lround(x - bf / z));
-        for (int dx = -1; dx <= 1; ++dx)
-          if (xr + dx >= 0 && xr + dx < mask.cols) right_keep.at<std::uint8_t>(y, xr + dx) = 1;
-      }
-      if (!keep_px) f->left.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-    }
-  f->right.setTo(cv::Scalar(0, 0, 0), right_keep == 0);
-}
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -74,6 +45,7 @@ int main(int argc, char** argv) {
   Tracker tracker(test::devRig(), params, &prof);
   std::vector<SE3> est;
   int lost = 0, kfs = 0;
+  std::vector<double> cpu_ms;  // thread CPU time per frame (less sensitive to machine load)
   long obj_feats = 0, obj_inliers = 0, total_inliers = 0;
   double sum_inl = 0;
   std::vector<SE3> gt_used;
@@ -84,8 +56,12 @@ int main(int argc, char** argv) {
     f.timestamp = i / 15.0;
     f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
     f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
-    if (const char* keep = std::getenv("STRESS_KEEP")) blackenBackground(dir, i, std::atof(keep), gt[i], &f);
+    if (const char* keep = std::getenv("STRESS_KEEP")) test::blackenBackground(dir, i, std::atof(keep), gt[i], &f);
+    timespec c0, c1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     TrackedFrame t = tracker.track(f);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6);
     // Diagnostics from the ground-truth instance masks: features / inliers on moving objects.
     char mname[64];
     std::snprintf(mname, sizeof(mname), "/masks/%06d.png", i);
@@ -119,6 +95,8 @@ int main(int argc, char** argv) {
   std::printf("features on moving objects: %ld, of them pose inliers: %ld (%.2f %% of all inliers)\n", obj_feats,
               obj_inliers, 100.0 * obj_inliers / std::max(1L, total_inliers));
   std::printf("unaligned: ATE=%.2f cm rot_rmse=%.3f deg\n", e.ate_unaligned_m * 100, e.rot_unaligned_deg);
+  const StageStats cpu = computeStats(cpu_ms);
+  std::printf("track() thread CPU time: median %.2f ms, p95 %.2f ms\n", cpu.median_ms, cpu.p95_ms);
   std::printf("%s", prof.table().c_str());
   return 0;
 }

@@ -106,6 +106,7 @@ class V4l2Camera {
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
   bool warned_clock_ = false;
+  std::string pending_error_;  // a failure after a delivered frame, reported by the next grab()
   CameraCounters counters_;
 };
 

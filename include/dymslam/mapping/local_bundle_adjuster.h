@@ -26,6 +26,8 @@ struct BaParams {
   bool always_fix_oldest = false;  // fix the oldest window keyframe even when outside keyframes are fixed
   double min_depth = 1e-3;         // observations of points closer than this (or behind) are outliers
   int num_threads = 1;
+  bool dense_schur = false;        // DENSE_SCHUR even where SuiteSparse is there (default: SPARSE_SCHUR,
+                                   // DENSE_SCHUR only as the fallback without SuiteSparse)
   // Names every bad value.
   Status check() const;
 };

@@ -33,6 +33,7 @@ struct LocalMapperParams {
   int ba_iterations = 10;            // per pass (two passes: robust, then without outliers)
   double ba_time_budget_ms = 100;    // 0: no limit
   int ba_threads = 1;
+  bool ba_dense_schur = false;       // see BaParams::dense_schur
 
   // Reads "LocalMapping.<name>" keys present in `node` (the root of a settings file);
   // reports every bad value at once. Unknown keys are ignored.

@@ -30,7 +30,7 @@ struct PoseSolverOptions {
   std::uint32_t seed = 1;
   // With a prior: refine from it first and skip RANSAC when at least this fraction of the
   // observations end up inliers (> 1 disables the shortcut).
-  double accept_prior_ratio = 0.8;
+  double accept_prior_ratio = 0.7;
 };
 
 struct PoseEstimate {

@@ -57,7 +57,7 @@ class Tracker {
   void associateTemporal(const SE3& T_cur_prev_pred, double radius, TrackedFrame* out);
   bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
   int searchLocalMap(const SE3& T_cw, TrackedFrame* out);
-  void updateMap(const SE3& T_cw, bool keyframe, TrackedFrame* out);
+  void updateMap(const SE3& T_cw, bool pose_ok, bool keyframe, TrackedFrame* out);
 
   StereoRig rig_;
   TrackerParams params_;

@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -33,7 +34,9 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <condition_variable>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fake_frames.h"
@@ -102,16 +105,19 @@ struct Dev {
   long unplug_after = -1, eio_every = 0;
   std::uint64_t limit = UINT64_MAX;
   std::shared_ptr<fake_v4l2::FrameSource> source;
+  std::thread producer;  // the "sensor": fills queued buffers in real time while streaming
+  std::atomic<bool> run{false};
 };
 
 std::mutex g_mutex;
-std::map<int, Dev>* g_devs = nullptr;           // fd -> device (leaked on purpose: used at exit)
+std::condition_variable g_frame_ready;                         // a buffer became done / state changed
+std::map<int, std::unique_ptr<Dev>>* g_devs = nullptr;         // fd -> device (leaked on purpose)
 std::map<void*, size_t>* g_mappings = nullptr;  // fake buffer memory
 
 Dev* find(int fd) {
   if (!g_devs) return nullptr;
   auto it = g_devs->find(fd);
-  return it == g_devs->end() ? nullptr : &it->second;
+  return it == g_devs->end() ? nullptr : it->second.get();
 }
 
 size_t pageAlign(size_t n) {
@@ -131,42 +137,76 @@ void freeBuffers(Dev& d) {
   d.done.clear();
 }
 
-// Produces every frame due by `t` (UVC semantics: into the oldest queued buffer, else dropped).
-void advance(Dev& d, double t) {
-  if (!d.streaming || d.gone) return;
-  while (d.next_k < d.limit && d.t_on + double(d.next_k + 1) / d.fps <= t) {
-    const std::uint64_t k = d.next_k++;
-    if (d.queued.empty()) continue;  // no buffer: the driver drops the frame
-    const int i = d.queued.front();
-    d.queued.pop_front();
-    Buf& b = d.bufs[i];
-    b.queued = false;
-    b.done = true;
-    b.sequence = static_cast<std::uint32_t>(k);
-    b.ts = d.t_on + double(k + 1) / d.fps;
-    b.flags = 0;
-    const size_t stride = static_cast<size_t>(d.fmt.w) * 2;
-    b.bytesused = static_cast<std::uint32_t>(stride * d.fmt.h);
-    if (d.eio_every > 0 && (k + 1) % static_cast<std::uint64_t>(d.eio_every) == 0) {
-      b.flags = V4L2_BUF_FLAG_ERROR;
-      b.bytesused = 0;
-    } else {
-      d.source->render(k, d.fmt.w, d.fmt.h, stride, static_cast<std::uint8_t*>(b.mem));
+// The sensor thread of one streaming device: frame k is rendered ahead of
+// time, then at STREAMON + (k+1)/fps copied into the oldest queued buffer
+// (none queued: the frame is dropped, as a UVC driver does).
+void produce(Dev* d) {
+  std::unique_lock<std::mutex> lock(g_mutex);
+  const int w = d->fmt.w, h = d->fmt.h, fps = d->fps;
+  const double t_on = d->t_on;
+  const std::uint64_t limit = d->limit;
+  const long eio_every = d->eio_every;
+  std::shared_ptr<fake_v4l2::FrameSource> source = d->source;
+  lock.unlock();
+  const size_t stride = static_cast<size_t>(w) * 2, bytes = stride * h;
+  const size_t n = source->size();
+  std::map<std::uint64_t, std::vector<std::uint8_t>> cache;  // sequence frames rendered so far
+  std::vector<std::uint8_t> staging(bytes);
+  for (std::uint64_t k = 0; k < limit && d->run.load(); ++k) {
+    const bool error = eio_every > 0 && (k + 1) % static_cast<std::uint64_t>(eio_every) == 0;
+    const std::vector<std::uint8_t>* img = &staging;
+    if (!error) {
+      if (n > 0 && n * bytes <= (size_t(1) << 30)) {
+        auto it = cache.find(k % n);
+        if (it == cache.end()) {
+          it = cache.emplace(k % n, std::vector<std::uint8_t>(bytes)).first;
+          source->render(k, w, h, stride, it->second.data());
+        }
+        img = &it->second;
+      } else {
+        source->render(k, w, h, stride, staging.data());
+      }
     }
-    d.done.push_back(i);
+    const double due = t_on + double(k + 1) / fps;
+    for (double t = now(); t < due && d->run.load(); t = now())
+      ::usleep(static_cast<useconds_t>(std::min(due - t, 0.02) * 1e6) + 1);
+    lock.lock();
+    if (!d->run.load() || d->gone || !d->streaming) break;
+    d->next_k = k + 1;
+    if (!d->queued.empty()) {
+      const int i = d->queued.front();
+      d->queued.pop_front();
+      Buf& b = d->bufs[i];
+      b.queued = false;
+      b.done = true;
+      b.sequence = static_cast<std::uint32_t>(k);
+      b.ts = due;
+      b.flags = error ? V4L2_BUF_FLAG_ERROR : 0;
+      b.bytesused = error ? 0 : static_cast<std::uint32_t>(bytes);
+      if (!error) std::memcpy(b.mem, img->data(), bytes);
+      d->done.push_back(i);
+      g_frame_ready.notify_all();
+    }
+    lock.unlock();
   }
 }
 
-// When the next frame is due (or a large value when none will come).
-double nextDue(const Dev& d) {
-  if (!d.streaming || d.gone || d.next_k >= d.limit) return 1e300;
-  return d.t_on + double(d.next_k + 1) / d.fps;
+// Stops the sensor thread; called with `lock` held on g_mutex (released while joining).
+void stopProducer(Dev& d, std::unique_lock<std::mutex>& lock) {
+  d.run = false;
+  if (d.producer.joinable()) {
+    std::thread t = std::move(d.producer);
+    lock.unlock();
+    t.join();
+    lock.lock();
+  }
 }
 
 int openFake(const char* path, int flags) {
   const std::string p = devicePath();
   if (!path || p != path) return -2;
-  Dev d;
+  auto dev = std::make_unique<Dev>();
+  Dev& d = *dev;
   d.nonblock = (flags & O_NONBLOCK) != 0;
   const std::string formats = envStr("FAKE_V4L2_FORMATS", "1344x376,2560x720,3840x1080,4416x1242");
   size_t pos = 0;
@@ -194,9 +234,9 @@ int openFake(const char* path, int flags) {
   const int fd = real<OpenFn>("open")("/dev/null", O_RDWR | O_CLOEXEC);
   if (fd < 0) return -1;
   std::lock_guard<std::mutex> lock(g_mutex);
-  if (!g_devs) g_devs = new std::map<int, Dev>();
+  if (!g_devs) g_devs = new std::map<int, std::unique_ptr<Dev>>();
   if (!g_mappings) g_mappings = new std::map<void*, size_t>();
-  (*g_devs)[fd] = std::move(d);
+  (*g_devs)[fd] = std::move(dev);
   return fd;
 }
 
@@ -212,7 +252,7 @@ void fillBuffer(const Dev& d, int i, v4l2_buffer* b) {
   b->field = V4L2_FIELD_NONE;
 }
 
-int fakeIoctl(Dev& d, unsigned long req, void* arg) {
+int fakeIoctl(Dev& d, unsigned long req, void* arg, std::unique_lock<std::mutex>& lock) {
   if (d.gone) return ENODEV;
   switch (req) {
     case VIDIOC_QUERYCAP: {
@@ -310,6 +350,7 @@ int fakeIoctl(Dev& d, unsigned long req, void* arg) {
       auto* r = static_cast<v4l2_requestbuffers*>(arg);
       if (r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || r->memory != V4L2_MEMORY_MMAP) return EINVAL;
       if (d.streaming) return EBUSY;
+      stopProducer(d, lock);
       freeBuffers(d);
       if (r->count == 0) return 0;
       r->count = std::min<std::uint32_t>(std::max<std::uint32_t>(r->count, 2), 16);
@@ -344,7 +385,6 @@ int fakeIoctl(Dev& d, unsigned long req, void* arg) {
     case VIDIOC_DQBUF: {
       auto* b = static_cast<v4l2_buffer*>(arg);
       if (!d.streaming) return EINVAL;
-      advance(d, now());
       if (d.done.empty()) return EAGAIN;  // (blocking mode is handled by the caller)
       const int i = d.done.front();
       d.done.pop_front();
@@ -357,7 +397,11 @@ int fakeIoctl(Dev& d, unsigned long req, void* arg) {
       b->timestamp.tv_sec = static_cast<time_t>(std::floor(x.ts));
       b->timestamp.tv_usec = static_cast<suseconds_t>((x.ts - std::floor(x.ts)) * 1e6);
       ++d.dequeued;
-      if (d.unplug_after >= 0 && d.dequeued >= static_cast<std::uint64_t>(d.unplug_after)) d.gone = true;
+      if (d.unplug_after >= 0 && d.dequeued >= static_cast<std::uint64_t>(d.unplug_after)) {
+        d.gone = true;  // the device vanishes: the sensor stops, every later call fails
+        d.run = false;
+        g_frame_ready.notify_all();
+      }
       return 0;
     }
     case VIDIOC_STREAMON:
@@ -366,10 +410,13 @@ int fakeIoctl(Dev& d, unsigned long req, void* arg) {
         d.streaming = true;
         d.t_on = now();
         d.next_k = 0;
+        d.run = true;
+        d.producer = std::thread(produce, &d);
       }
       return 0;
     case VIDIOC_STREAMOFF:
       d.streaming = false;
+      stopProducer(d, lock);
       for (Buf& x : d.bufs) x.queued = x.done = false;
       d.queued.clear();
       d.done.clear();
@@ -383,7 +430,6 @@ int fakeIoctl(Dev& d, unsigned long req, void* arg) {
 short fakeRevents(Dev& d, short events) {
   if (d.gone) return POLLERR | POLLHUP;
   if (!d.streaming) return POLLERR;
-  advance(d, now());
   return d.done.empty() ? 0 : short(events & (POLLIN | POLLRDNORM));
 }
 
@@ -445,8 +491,10 @@ int openat64(int dirfd, const char* path, int flags, ...) {
 
 int close(int fd) {
   {
-    std::lock_guard<std::mutex> lock(g_mutex);
+    std::unique_lock<std::mutex> lock(g_mutex);
     if (Dev* d = find(fd)) {
+      d->streaming = false;
+      stopProducer(*d, lock);
       freeBuffers(*d);
       g_devs->erase(fd);
     }
@@ -463,11 +511,12 @@ int ioctl(int fd, unsigned long req, ...) {
     int err;
     bool nonblock = true;
     {
-      std::lock_guard<std::mutex> lock(g_mutex);
+      std::unique_lock<std::mutex> lock(g_mutex);
       Dev* d = find(fd);
       if (!d) break;
-      err = fakeIoctl(*d, req, arg);
-      nonblock = d->nonblock;
+      err = fakeIoctl(*d, req, arg, lock);
+      d = find(fd);
+      nonblock = d ? d->nonblock : true;
     }
     if (err == EAGAIN && req == VIDIOC_DQBUF && !nonblock) {
       ::usleep(1000);  // blocking fd: wait for the next frame
@@ -508,7 +557,7 @@ int munmap(void* addr, size_t len) {
     if (g_mappings && g_mappings->count(addr)) {
       const size_t real_len = (*g_mappings)[addr];
       for (auto& [fd, d] : *g_devs)
-        for (Buf& b : d.bufs)
+        for (Buf& b : d->bufs)
           if (b.mem == addr) {
             b.mapped = false;  // still owned by the device: freed with its buffers
             return 0;
@@ -530,13 +579,11 @@ int poll(pollfd* fds, nfds_t n, int timeout) {
   const double deadline = timeout < 0 ? 1e300 : now() + timeout * 1e-3;
   for (;;) {
     int ready = 0;
-    double due = 1e300;
     bool others = false;
     for (nfds_t i = 0; i < n; ++i) {
       std::unique_lock<std::mutex> lock(g_mutex);
       if (Dev* d = find(fds[i].fd)) {
         fds[i].revents = fakeRevents(*d, fds[i].events);
-        if (d->queued.size() > 0) due = std::min(due, nextDue(*d));
       } else {
         lock.unlock();
         others = true;
@@ -546,10 +593,10 @@ int poll(pollfd* fds, nfds_t n, int timeout) {
     }
     const double t = now();
     if (ready > 0 || t >= deadline) return ready;
-    double wake = std::min(due, deadline);
-    if (others) wake = std::min(wake, t + 0.002);
-    wake = std::min(wake, t + 0.05);
-    if (wake > t) ::usleep(static_cast<useconds_t>((wake - t) * 1e6) + 1);
+    // Wait for the sensor thread (or a slice, to look at other descriptors).
+    const double wait = std::min(deadline - t, others ? 0.002 : 0.05);
+    std::unique_lock<std::mutex> lock(g_mutex);
+    g_frame_ready.wait_for(lock, std::chrono::microseconds(static_cast<long>(wait * 1e6) + 1));
   }
 }
 
@@ -558,7 +605,7 @@ int select(int nfds, fd_set* rd, fd_set* wr, fd_set* ex, timeval* tv) {
   {
     std::lock_guard<std::mutex> lock(g_mutex);
     if (g_devs)
-      for (auto& [fd, d] : *g_devs)
+      for (auto& [fd, dev] : *g_devs)
         if (fd < nfds && rd && FD_ISSET(fd, rd)) fake.push_back(fd);
   }
   if (fake.empty()) return real<SelectFn>("select")(nfds, rd, wr, ex, tv);
