@@ -5,6 +5,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "dymslam/core/logging.h"
 #include "dymslam/io/sequence.h"
@@ -38,6 +39,9 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "Only warnings and errors");
   CLI11_PARSE(app, argc, argv);
   if (quiet) setLogLevel(LogLevel::kWarn);
+  // The pipeline runs one thread per stage; OpenCV's own worker threads would
+  // only compete with them on a small CPU.
+  cv::setNumThreads(1);
 
   SequenceOptions seq_opts;
   seq_opts.settings_path = config;

@@ -68,19 +68,14 @@ TEST(LiveProgram, SetupErrorsExitWith2AndSayWhy) {
   auto fps = runProgram("dymslam_live", liveArgs(out, {"--resolution", "hd1080", "--fps", "60"}));
   EXPECT_EQ(fps.exit_code, 2) << fps.output;
   EXPECT_TRUE(contains(fps.output, "valid rates: 15 30")) << fps.output;
-  auto calib = runProgram("dymslam_live", liveArgs(out, {"--resolution", "hd720"}));
+  // A calibration for another size (the settings YAML is for 672x376 per eye).
+  std::vector<std::string> a = liveArgs(out, {"--resolution", "hd720"});
+  a[3] = std::string(DYMSLAM_SOURCE_DIR) + "/third_party_configs/dev_sequences.yaml";
+  auto calib = runProgram("dymslam_live", a);
   EXPECT_EQ(calib.exit_code, 2) << calib.output;
   EXPECT_TRUE(contains(calib.output, "is for 672x376 images")) << calib.output;
-  // A format the camera refuses (a 1280x720 calibration made with the rectified rig).
-  const std::string yaml = out / "hd.yaml";
-  {
-    std::ofstream f(yaml);
-    f << "%YAML:1.0\nCamera.fx: 700.0\nCamera.fy: 700.0\nCamera.cx: 639.5\nCamera.cy: 359.5\n"
-         "Camera.width: 1280\nCamera.height: 720\nCamera.bf: 84.0\n";
-  }
-  std::vector<std::string> a = liveArgs(out, {"--resolution", "hd720"});
-  a[3] = yaml;
-  auto refused = runProgram("dymslam_live", a);
+  // A format the camera refuses (calib.txt has no image size, so it fits any mode).
+  auto refused = runProgram("dymslam_live", liveArgs(out, {"--resolution", "hd720"}));
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_TRUE(contains(refused.output, "refused 2560x720 YUYV: the driver chose 1344x376")) << refused.output;
   auto missing = runProgram("dymslam_live", {"--device", "/dev/video_does_not_exist", "--calib",
