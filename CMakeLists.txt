@@ -37,12 +37,14 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d cali
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres 2 REQUIRED)
+# PCL only for the dense module (voxel filtering, outlier removal); keep it out of other modules.
+find_package(PCL 1.10 REQUIRED COMPONENTS common filters)
 find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwriterqueue.h REQUIRED)
 
 # Module libraries, each in src/<module>/ with its headers in include/dymslam/<module>/.
 # The dependency graph between them is the architecture:
 #   core <- io, trajectory, pipeline <- output, eval, tracking <- system <- capture, Examples
-set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking mapping segmentation system capture)
+set(DYMSLAM_MODULES core io trajectory pipeline output eval tracking mapping segmentation dense system capture)
 foreach(m ${DYMSLAM_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

@@ -1,5 +1,5 @@
 # The fake camera: an LD_PRELOAD shim emulating a UVC ZED (see fake_v4l2/fake_v4l2.cc).
-add_library(fake_v4l2 SHARED fake_v4l2/fake_v4l2.cc fake_v4l2/fake_frames.cc)
+add_library(fake_v4l2 SHARED fake_v4l2/fake_v4l2.cc fake_v4l2/fake_device.cc fake_v4l2/fake_frames.cc)
 target_link_libraries(fake_v4l2 PRIVATE opencv_imgcodecs opencv_imgproc opencv_core ${CMAKE_DL_LIBS} Threads::Threads)
 
 dymslam_add_test(capture_test

@@ -2,6 +2,7 @@
 // the programs (posix_spawn; LD_PRELOAD with the fake shim is inherited).
 #pragma once
 
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -77,7 +78,9 @@ struct RunResult {
 };
 
 // Runs bin/<program> with args; stdout and stderr go to a file that is read back.
-inline RunResult runProgram(const std::string& program, const std::vector<std::string>& args) {
+// sigint_after_s > 0: sends SIGINT (Ctrl-C) after that long.
+inline RunResult runProgram(const std::string& program, const std::vector<std::string>& args,
+                            double sigint_after_s = 0) {
   RunResult r;
   const std::string exe = binDir() + "/" + program;
   char log_tmpl[] = "/tmp/dymslam_capture_log_XXXXXX";
@@ -94,6 +97,10 @@ inline RunResult runProgram(const std::string& program, const std::vector<std::s
   pid_t pid = 0;
   if (posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ) == 0) {
     int status = 0;
+    if (sigint_after_s > 0) {
+      ::usleep(static_cast<useconds_t>(sigint_after_s * 1e6));
+      ::kill(pid, SIGINT);
+    }
     ::waitpid(pid, &status, 0);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }

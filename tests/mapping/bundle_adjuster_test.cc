@@ -356,7 +356,7 @@ TEST(LocalBundleAdjuster, DISABLED_SeedSweep) {
 }}
 namespace dymslam { namespace {
 // Timing aid (not a test): default BaParams, window 7, tracking-like start (1 cm / 0.2 deg),
-// 150 / 300 points per keyframe; median of 5 runs.
+// 150 / 300 points per keyframe; median of 5 runs; DENSE=1 for DENSE_SCHUR.
 TEST(LocalBundleAdjuster, DISABLED_Timing) {
   for (int n : {150, 300}) {
     std::vector<double> ms;
@@ -364,7 +364,9 @@ TEST(LocalBundleAdjuster, DISABLED_Timing) {
     for (unsigned seed = 1; seed <= 5; ++seed) {
       SceneSpec s; s.seed = seed; s.n_points = n; s.pose_trans = 0.01; s.pose_rot_deg = 0.2; s.point_noise = 0.02;
       Scene sc = makeScene(s);
-      LocalBundleAdjuster ba(s.rig, BaParams{});
+      BaParams p;
+      p.dense_schur = getenv("DENSE") != nullptr;
+      LocalBundleAdjuster ba(s.rig, p);
       const BaResult r = ba.run(*sc.map);
       ms.push_back(r.time_ms); obs = r.observations; it = r.iterations;
     }

@@ -1,0 +1,63 @@
+// Parameters of the dense 4D reconstruction: stereo depth, superpixels, label
+// assignment, static background map, object models.
+#pragma once
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/core/result.h"
+
+namespace dymslam {
+
+struct DenseParams {
+  // --- dense stereo (OpenCV StereoSGBM + own left-right check) ---
+  int num_disparities = 96;       // search range [0, num_disparities) px, multiple of 16
+  int block_size = 5;             // odd; P1 = 8*cn*b^2, P2 = 32*cn*b^2
+  int uniqueness_ratio = 10;      // percent
+  int speckle_window = 100;       // connected regions smaller than this (px) are removed (0: off)
+  int speckle_range = 1;          // max disparity variation inside a region (px)
+  int pre_filter_cap = 31;
+  bool three_way = true;          // MODE_SGBM_3WAY (else MODE_SGBM)
+  bool lr_check = true;           // left-right consistency
+  double lr_max_diff = 1.0;       // px
+  double min_depth = 0.3;         // metres; nearer/farther depths are dropped
+  double max_depth = 30.0;
+
+  // --- SLIC superpixels with depth ---
+  int slic_superpixels = 800;     // wanted number (grid step S = sqrt(W*H/n))
+  int slic_iterations = 10;
+  int slic_subsample = 2;         // pixel stride of the assignment during the iterations (1: full)
+  double slic_nu = 10.0;          // colour normaliser N_u (Lab, 8-bit scale)
+  double slic_nd = 0.04;          // inverse-depth normaliser N_d (1/m)
+
+  // --- label assignment ---
+  int label_knn = 5;                     // superpixels without features: vote of k nearest labelled ones
+  bool projected_mask_rule = true;       // object superpixels must lie inside the projected object model
+  double projected_mask_min_inside = 0.9;
+  int projected_mask_min_points = 300;   // smaller models do not apply the rule
+  int projected_mask_splat = 1;          // minimum splat radius (px)
+  int projected_mask_close = 7;          // morphological close kernel (px, odd; 1: off)
+
+  // --- static background map ---
+  double voxel_size = 0.025;             // metres
+  int fuse_stride = 1;                   // fuse every n-th pixel in x and y
+  double fuse_max_depth = 12.0;          // metres
+  int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
+  double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
+  double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)
+  int carve_min_votes = 2;               // and at least this many such keyframes (and >= supports)
+
+  // --- object models (PCL voxel grid + statistical outlier removal) ---
+  double object_voxel_size = 0.01;       // metres
+  int object_outlier_k = 16;             // neighbours of the statistical outlier removal (0: off)
+  double object_outlier_std = 1.5;       // threshold in standard deviations
+  double object_max_depth = 10.0;        // metres
+  int object_label_border = 1;           // object pixels this close to another label are skipped
+
+  // Reads "Dense.<name>" keys present in `node` (root of a settings file); reports every bad
+  // value at once. Unknown keys are ignored. Runs check() at the end.
+  Status load(const cv::FileNode& node);
+  // Checks ranges; names every bad value.
+  Status check() const;
+};
+
+}  // namespace dymslam

@@ -1,0 +1,44 @@
+// Parameters of multi-motion segmentation and object tracking.
+#pragma once
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/core/result.h"
+#include "dymslam/segmentation/multi_model.h"
+
+namespace dymslam {
+
+struct SegmentationParams {
+  // --- motion segmentation (engine settings for rigid motions; residuals in pixels) ---
+  int max_points = 600;             // features clustered directly (others assigned by residual)
+  int n_hypotheses = 300;           // M per round
+  int locality_k = 20;              // samples: a seed feature and its nearest 3D neighbours
+  double theta = 200;               // residual quantization levels
+  int lambda = 1;                   // kept quantized residuals: q <= lambda
+  double residual_cap_px = 200;     // residuals clamped here before quantizing
+  int rounds = 3;                   // linkage / resampling rounds
+  double inlier_threshold_px = 3.0; // stereo reprojection error (norm over u_l, v, u_r)
+  int ransac_iterations = 60;
+  int min_cluster_features = 8;     // smaller motion clusters are outliers
+  double merge_inlier_ratio = 0.9;  // merge two clusters when one motion explains this share
+  double static_merge_ratio = 0.6;  // a cluster this consistent with the ego-motion is static
+  std::uint32_t seed = 4242;        // per frame: seed + frame index
+
+  // --- object tracking ---
+  int window_keyframes = 4;         // vote over the previous frame and this many keyframes
+  double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
+  double min_vote_weight = 2.0;     // weighted track votes a known object needs
+  int min_object_features = 10;     // smaller clusters never become objects
+  int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
+  double reacquire_radius_m = 0.8;  // re-identify a lost object whose predicted centroid is this near
+  double object_huber_px = 2.0;     // object pose refinement kernel
+
+  MultiModelParams engineParams(std::uint64_t frame_index) const;
+
+  // Reads "Segmentation.<name>" keys present in `node` (a settings root); reports every
+  // bad value at once. Unknown keys are ignored.
+  Status load(const cv::FileNode& node);
+  Status check() const;
+};
+
+}  // namespace dymslam

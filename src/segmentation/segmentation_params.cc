@@ -1,0 +1,127 @@
+#include "dymslam/segmentation/segmentation_params.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace dymslam {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(const cv::FileNode& root) : root_(root) {}
+  void readInt(const char* name, int* v) {
+    const cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt()) return bad(name, "must be an integer");
+    *v = static_cast<int>(n);
+  }
+  void readUint(const char* name, std::uint32_t* v) {
+    const cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt() || static_cast<int>(n) < 0) return bad(name, "must be a non-negative integer");
+    *v = static_cast<std::uint32_t>(static_cast<int>(n));
+  }
+  void readDouble(const char* name, double* v) {
+    const cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
+    *v = static_cast<double>(n);
+  }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  cv::FileNode node(const char* name) const {
+    if (root_.empty() || !root_.isMap()) return cv::FileNode();
+    return root_[std::string("Segmentation.") + name];
+  }
+  void bad(const char* name, const char* what) { errors_.push_back(std::string("Segmentation.") + name + " " + what); }
+  cv::FileNode root_;
+  std::vector<std::string> errors_;
+};
+
+std::string join(const std::vector<std::string>& e) {
+  std::ostringstream ss;
+  ss << "bad segmentation settings: ";
+  for (std::size_t i = 0; i < e.size(); ++i) ss << (i ? "; " : "") << e[i];
+  return ss.str();
+}
+
+}  // namespace
+
+MultiModelParams SegmentationParams::engineParams(std::uint64_t frame_index) const {
+  MultiModelParams p;
+  p.max_points = max_points;
+  p.n_hypotheses = n_hypotheses;
+  p.locality_k = locality_k;
+  p.theta = theta;
+  p.lambda = lambda;
+  p.residual_cap = residual_cap_px;
+  p.rounds = rounds;
+  p.inlier_threshold = inlier_threshold_px;
+  p.ransac_iterations = ransac_iterations;
+  p.min_cluster_size = min_cluster_features;
+  p.merge_inlier_ratio = merge_inlier_ratio;
+  p.seed = seed + static_cast<std::uint32_t>(frame_index);
+  return p;
+}
+
+Status SegmentationParams::load(const cv::FileNode& node) {
+  Reader r(node);
+  r.readInt("max_points", &max_points);
+  r.readInt("n_hypotheses", &n_hypotheses);
+  r.readInt("locality_k", &locality_k);
+  r.readDouble("theta", &theta);
+  r.readInt("lambda", &lambda);
+  r.readDouble("residual_cap_px", &residual_cap_px);
+  r.readInt("rounds", &rounds);
+  r.readDouble("inlier_threshold_px", &inlier_threshold_px);
+  r.readInt("ransac_iterations", &ransac_iterations);
+  r.readInt("min_cluster_features", &min_cluster_features);
+  r.readDouble("merge_inlier_ratio", &merge_inlier_ratio);
+  r.readDouble("static_merge_ratio", &static_merge_ratio);
+  r.readUint("seed", &seed);
+  r.readInt("window_keyframes", &window_keyframes);
+  r.readDouble("vote_decay", &vote_decay);
+  r.readDouble("min_vote_weight", &min_vote_weight);
+  r.readInt("min_object_features", &min_object_features);
+  r.readInt("confirm_frames", &confirm_frames);
+  r.readDouble("reacquire_radius_m", &reacquire_radius_m);
+  r.readDouble("object_huber_px", &object_huber_px);
+  if (!r.errors().empty()) return Error{join(r.errors())};
+  return check();
+}
+
+Status SegmentationParams::check() const {
+  std::vector<std::string> e;
+  auto need = [&](bool ok, const char* what) {
+    if (!ok) e.push_back(what);
+  };
+  auto fin = [](double v) { return std::isfinite(v); };
+  need(max_points >= 10 && max_points <= 5000, "Segmentation.max_points must be in [10, 5000]");
+  need(n_hypotheses >= 10 && n_hypotheses <= 5000, "Segmentation.n_hypotheses must be in [10, 5000]");
+  need(locality_k >= 0 && locality_k <= 500, "Segmentation.locality_k must be in [0, 500]");
+  need(fin(theta) && theta >= 1 && theta <= 10000, "Segmentation.theta must be in [1, 10000]");
+  need(lambda >= 0 && lambda <= 1000, "Segmentation.lambda must be in [0, 1000]");
+  need(fin(residual_cap_px) && residual_cap_px >= 0, "Segmentation.residual_cap_px must be >= 0 (0: none)");
+  need(rounds >= 1 && rounds <= 20, "Segmentation.rounds must be in [1, 20]");
+  need(fin(inlier_threshold_px) && inlier_threshold_px > 0, "Segmentation.inlier_threshold_px must be > 0");
+  need(ransac_iterations >= 1 && ransac_iterations <= 10000, "Segmentation.ransac_iterations must be in [1, 10000]");
+  need(min_cluster_features >= 3, "Segmentation.min_cluster_features must be >= 3");
+  need(fin(merge_inlier_ratio) && merge_inlier_ratio > 0 && merge_inlier_ratio <= 1,
+       "Segmentation.merge_inlier_ratio must be in (0, 1]");
+  need(fin(static_merge_ratio) && static_merge_ratio > 0 && static_merge_ratio <= 1.0001,
+       "Segmentation.static_merge_ratio must be in (0, 1]");
+  need(window_keyframes >= 0 && window_keyframes <= 50, "Segmentation.window_keyframes must be in [0, 50]");
+  need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
+  need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");
+  need(min_object_features >= 3, "Segmentation.min_object_features must be >= 3");
+  need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
+  need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
+  need(fin(object_huber_px) && object_huber_px > 0, "Segmentation.object_huber_px must be > 0");
+  if (!e.empty()) return Error{join(e)};
+  return Status::Ok();
+}
+
+}  // namespace dymslam
