@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "dymslam/capture/capture_thread.h"
 #include "dymslam/capture/kitti_recorder.h"
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "Only warnings and errors");
   CLI11_PARSE(app, argc, argv);
   if (quiet) setLogLevel(LogLevel::kWarn);
+  // The capture thread and the pipeline stages own the parallelism; OpenCV's
+  // worker threads would only compete with them on a small CPU.
+  cv::setNumThreads(1);
   if (list) return listAll(app.count("--device") ? device : "");
 
   if (calib.empty() || output.empty()) {
@@ -263,7 +267,11 @@ int main(int argc, char** argv) {
     record_module->join();
     rec_status = record_module->status();
   }
-  progress.finish();
+  {
+    const CaptureStats c = capture.stats();
+    progress.finish("delivered " + std::to_string(c.delivered) + " | dropped " +
+                    std::to_string(c.dropped + c.sequence_gaps + system.summary().frames_dropped));
+  }
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const CaptureStats cs = capture.stats();
   const RunSummary counts = system.summary();

@@ -22,7 +22,8 @@ Result<std::unique_ptr<StereoSequence>> openEuroc(const std::string& root, const
   if (!r) return r.error();
 
   StereoCalibration calib;
-  if (!opts.settings_path.empty()) {
+  const bool from_settings = !opts.settings_path.empty() && settingsHaveCamera(opts.settings_path);
+  if (from_settings) {
     auto c = calibrationFromSettings(opts.settings_path, cv::Size());
     if (!c) return c.error();
     calib = std::move(*c);
@@ -32,7 +33,7 @@ Result<std::unique_ptr<StereoSequence>> openEuroc(const std::string& root, const
     calib = std::move(*c);
   }
   auto rect = StereoRectifier::create(calib);
-  if (!rect) return Error{(opts.settings_path.empty() ? joinPath(c0, "sensor.yaml") : opts.settings_path) + ": " + rect.message()};
+  if (!rect) return Error{(from_settings ? opts.settings_path : joinPath(c0, "sensor.yaml")) + ": " + rect.message()};
 
   // Both lists increase strictly: merge, pairing entries within the tolerance.
   std::vector<FrameFiles> frames;

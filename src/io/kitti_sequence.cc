@@ -80,7 +80,9 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
   const cv::Size size = first->size();
 
   StereoCalibration calib;
-  if (!opts.settings_path.empty()) {
+  // A settings file with only module parameters (no camera) leaves calib.txt in charge.
+  const bool from_settings = !opts.settings_path.empty() && settingsHaveCamera(opts.settings_path);
+  if (from_settings) {
     auto c = calibrationFromSettings(opts.settings_path, size);
     if (!c) return c.error();
     calib = std::move(*c);
@@ -95,7 +97,7 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
     fillImageSize(calib, size.width, size.height);
   }
   auto rect = StereoRectifier::create(calib);
-  if (!rect) return Error{(opts.settings_path.empty() ? dir : opts.settings_path) + ": " + rect.message()};
+  if (!rect) return Error{(from_settings ? opts.settings_path : dir) + ": " + rect.message()};
 
   std::vector<FrameFiles> frames(lfiles.size());
   for (size_t i = 0; i < lfiles.size(); ++i) {

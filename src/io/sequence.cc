@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "dymslam/io/orbslam_settings.h"
@@ -62,6 +63,16 @@ Result<StereoFrame> FileSequence::load(size_t i) const {
   frame.timestamp = f.timestamp;
   rect_.rectify(*l, *r, frame.left, frame.right);
   return frame;
+}
+
+bool settingsHaveCamera(const std::string& path) {
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (!fs.isOpened()) return true;
+    return !fs["Camera.fx"].empty() || !fs["Camera1.fx"].empty() || !fs["LEFT.K"].empty();
+  } catch (const cv::Exception&) {
+    return true;
+  }
 }
 
 Result<StereoCalibration> calibrationFromSettings(const std::string& path, cv::Size image_size) {

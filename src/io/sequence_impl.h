@@ -42,6 +42,10 @@ class FileSequence : public StereoSequence {
 // Loads the settings YAML and reconciles its image size with `image_size`
 // (either may be empty; both given must agree).
 Result<StereoCalibration> calibrationFromSettings(const std::string& path, cv::Size image_size);
+// Whether a settings file describes a camera (Camera.fx, Camera1.fx or LEFT.K); a file
+// with only module parameters leaves the dataset's own calibration in charge. An
+// unreadable file counts as "has a camera" so that its error is reported.
+bool settingsHaveCamera(const std::string& path);
 
 Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const SequenceOptions& opts);
 Result<std::unique_ptr<StereoSequence>> openEuroc(const std::string& root, const SequenceOptions& opts);

@@ -2,5 +2,8 @@ add_library(dymslam_segmentation
   multi_model.cc
   geometric_models.cc
   rigid_motion.cc
+  segmentation_params.cc
+  motion_segmenter.cc
+  object_tracker.cc
 )
 target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen)

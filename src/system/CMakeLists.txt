@@ -1,3 +1,3 @@
 add_library(dymslam_system system.cc)
 target_link_libraries(dymslam_system
-  PUBLIC dymslam_core dymslam_pipeline dymslam_output dymslam_tracking opencv_core)
+  PUBLIC dymslam_core dymslam_pipeline dymslam_output dymslam_tracking dymslam_mapping opencv_core)

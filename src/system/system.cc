@@ -7,6 +7,8 @@
 
 #include "dymslam/core/logging.h"
 #include "dymslam/pipeline/pipeline_module.h"
+#include "dymslam/mapping/atlas.h"
+#include "dymslam/mapping/local_mapper.h"
 #include "dymslam/tracking/tracker.h"
 
 namespace dymslam {
@@ -20,15 +22,26 @@ Status SystemParams::load(const cv::FileNode& root) {
     else
       queue_capacity = static_cast<std::size_t>(static_cast<int>(cap));
   }
+  const cv::FileNode lm = root["System.local_mapping"];
+  if (!lm.empty()) {
+    if (!lm.isInt() || (static_cast<int>(lm) != 0 && static_cast<int>(lm) != 1))
+      errors += "System.local_mapping must be 0 or 1; ";
+    else
+      local_mapping = static_cast<int>(lm) == 1;
+  }
   Status t = tracker.load(root);
-  if (!t) errors += t.message();
+  if (!t) errors += t.message() + "; ";
+  Status m = mapping.load(root);
+  if (!m) errors += m.message() + "; ";
   if (!errors.empty()) return Error{errors};
   return check();
 }
 
 Status SystemParams::check() const {
   if (queue_capacity < 1) return Error{"System.queue_capacity must be >= 1"};
-  return tracker.check();
+  Status t = tracker.check();
+  if (!t) return t;
+  return mapping.check();
 }
 
 Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
@@ -56,11 +69,19 @@ struct TrackingOutput {
   std::shared_ptr<const TrackedFrame> frame;  // null when skipped
 };
 
+using KeyframeMsg = std::shared_ptr<const TrackedFrame>;
+using MapUpdateMsg = std::shared_ptr<const MapUpdate>;
+
 }  // namespace
 
 struct System::Impl {
   Impl(const StereoRig& rig, SystemParams p, SystemOptions o, RunWriter* w, Profiler* prof)
-      : params(std::move(p)), options(o), writer(w), profiler(prof), tracker(rig, params.tracker, prof) {
+      : params(std::move(p)),
+        options(o),
+        writer(w),
+        profiler(prof),
+        tracker(rig, params.tracker, prof),
+        mapper(&atlas, rig, params.mapping, prof) {
     const std::size_t cap = options.sequential ? 2 : params.queue_capacity;
     input = std::make_shared<SpscQueue<InputFrame>>(cap, options.input_policy, "input");
     tracked = std::make_shared<SpscQueue<TrackingOutput>>(cap, QueuePolicy::kBlock, "tracked");
@@ -73,6 +94,33 @@ struct System::Impl {
     tracking->setStopToken(token);
     sink->setStopToken(token);
     modules = {tracking.get(), sink.get()};
+    if (params.local_mapping) {
+      keyframes = std::make_shared<SpscQueue<KeyframeMsg>>(cap, QueuePolicy::kBlock, "keyframes");
+      // Feedback edge: keep the newest update, so the tracking <-> mapping cycle never blocks.
+      map_updates = std::make_shared<SpscQueue<MapUpdateMsg>>(1, QueuePolicy::kKeepNewest, "map_updates");
+      tracking->addOutput<KeyframeMsg>(keyframes, [this](const TrackingOutput& t) -> std::optional<KeyframeMsg> {
+        if (!t.frame || !t.frame->is_keyframe) return std::nullopt;
+        new_keyframe.store(true, std::memory_order_release);  // cuts a running BA short
+        return t.frame;
+      });
+      mapping = std::make_unique<PipelineModule<KeyframeMsg, MapUpdateMsg>>(
+          "local_mapping", [this](KeyframeMsg&& kf) { return mapKeyframe(std::move(kf)); }, keyframes, profiler);
+      mapping->addOutput(map_updates);
+      mapping->setStopToken(token);
+      modules.push_back(mapping.get());
+    }
+  }
+
+  std::optional<MapUpdateMsg> mapKeyframe(KeyframeMsg&& kf) {
+    // In sequential mode nothing runs during the solve, so the flag only matters threaded.
+    new_keyframe.store(false, std::memory_order_release);
+    Result<MapUpdate> u = mapper.insertKeyframe(*kf, Atlas::kWorldMap, options.sequential ? nullptr : &new_keyframe);
+    if (!u) {
+      LOG_WARN << "local mapping: keyframe " << kf->index << " rejected: " << u.message();
+      return std::nullopt;
+    }
+    keyframes_mapped.fetch_add(1, std::memory_order_relaxed);
+    return std::make_shared<const MapUpdate>(std::move(u.value()));
   }
 
   std::optional<TrackingOutput> track(InputFrame&& in) {
@@ -80,6 +128,9 @@ struct System::Impl {
     out.index = in.frame.index;
     out.timestamp = in.frame.timestamp;
     out.skipped = in.skipped;
+    if (map_updates) {
+      if (auto u = map_updates->tryPopLatest()) tracker.applyMapPoints((*u)->points);
+    }
     if (!in.skipped) out.frame = std::make_shared<const TrackedFrame>(tracker.track(in.frame));
     return out;
   }
@@ -109,10 +160,17 @@ struct System::Impl {
   RunWriter* writer;
   Profiler* profiler;
   Tracker tracker;
+  Atlas atlas;
+  LocalMapper mapper;
   std::shared_ptr<SpscQueue<InputFrame>> input;
   std::shared_ptr<SpscQueue<TrackingOutput>> tracked;
   std::unique_ptr<PipelineModule<InputFrame, TrackingOutput>> tracking;
   std::unique_ptr<PipelineModule<TrackingOutput, int>> sink;
+  std::shared_ptr<SpscQueue<KeyframeMsg>> keyframes;
+  std::shared_ptr<SpscQueue<MapUpdateMsg>> map_updates;
+  std::unique_ptr<PipelineModule<KeyframeMsg, MapUpdateMsg>> mapping;
+  std::atomic<bool> new_keyframe{false};
+  std::atomic<std::uint64_t> keyframes_mapped{0};
   ModuleList modules;
   bool started = false, finished = false, was_lost = false;
   std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0};
@@ -168,5 +226,6 @@ RunSummary System::summary() const {
 }
 
 std::uint64_t System::framesWritten() const { return impl_->written.load(); }
+std::uint64_t System::keyframesMapped() const { return impl_->keyframes_mapped.load(); }
 
 }  // namespace dymslam

@@ -77,6 +77,13 @@ void Tracker::setStaticLabels(const std::map<long, int>& labels) {
   }
 }
 
+void Tracker::applyMapPoints(const std::unordered_map<long, Eigen::Vector3d>& points) {
+  for (const auto& [track, p_world] : points) {
+    auto it = map_.find(track);
+    if (it != map_.end()) it->second.p_world = p_world;
+  }
+}
+
 void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out) {
   std::vector<cv::KeyPoint> kl, kr;
   cv::Mat dl, dr;

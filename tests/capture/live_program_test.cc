@@ -174,7 +174,7 @@ TEST(LiveProgram, RecordsAReplayableSequenceAndTracksLikeOffline) {
   ASSERT_GT(cmp.path_length_m, 0.5);  // the corridor run moves; the comparison means something
   std::printf("live vs offline: %d poses matched, ATE %.4f m (unaligned %.4f m), path %.2f m\n", cmp.matched,
               *cmp.ate_rmse_m, cmp.ate_rmse_unaligned_m.value_or(-1), cmp.path_length_m);
-  EXPECT_LT(*cmp.ate_rmse_unaligned_m, 0.02 * cmp.path_length_m + 0.01);
+  EXPECT_LT(*cmp.ate_rmse_unaligned_m, 0.01 * cmp.path_length_m + 0.005);  // one frame off: ~0.045 m
 }
 
 }  // namespace

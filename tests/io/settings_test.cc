@@ -174,3 +174,22 @@ TEST(OrbSlamSettings, Orbslam2ExplicitRectification) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+
+TEST(SettingsWithoutCamera, KittiFallsBackToCalibTxt) {
+  // A settings file with only module parameters must not replace calib.txt.
+  const std::string path = ::testing::TempDir() + "/module_only_settings.yaml";
+  {
+    std::ofstream f(path);
+    f << "%YAML:1.0\nSystem.local_mapping: 0\n";
+  }
+  SequenceOptions opts;
+  opts.settings_path = path;
+  auto seq = openSequence(std::string(DYMSLAM_SOURCE_DIR) + "/Examples/data/corridor_short", opts);
+  ASSERT_TRUE(seq.ok()) << seq.message();
+  EXPECT_DOUBLE_EQ((*seq)->rig().fx, 350.0);
+  EXPECT_NEAR((*seq)->rig().baseline, 0.12, 1e-9);
+}
+
+}  // namespace dymslam

@@ -1,6 +1,8 @@
 // System: wires the pipeline stages and runs them threaded or sequentially.
 //
 //   input (StereoFrame) -> tracking -> output sink (trajectories as they come)
+//                            tracking -> local mapping (keyframes: Atlas + local BA)
+//                 local mapping -> tracking (feedback: refined map points)
 //
 // Threaded mode: one thread per module, lock-free SPSC queues between them
 // (policy per edge: kBlock offline, kKeepNewest for the live input). Sequential
@@ -20,14 +22,17 @@
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/output/run_writer.h"
 #include "dymslam/pipeline/spsc_queue.h"
+#include "dymslam/mapping/local_mapper_params.h"
 #include "dymslam/tracking/tracker_params.h"
 
 namespace dymslam {
 
 struct SystemParams {
   TrackerParams tracker;
+  LocalMapperParams mapping;
+  bool local_mapping = true;       // System.local_mapping: run the local-mapping (BA) stage
   std::size_t queue_capacity = 4;  // items per edge in threaded mode
-  // Reads the "System.*" keys and the tracker's keys; reports every bad value.
+  // Reads the "System.*" keys and each module's keys; reports every bad value.
   Status load(const cv::FileNode& root);
   Status check() const;
 };
@@ -68,6 +73,7 @@ class System {
   // Counters so far (frames processed, dropped, tracking losses).
   RunSummary summary() const;
   std::uint64_t framesWritten() const;
+  std::uint64_t keyframesMapped() const;
 
  private:
   struct Impl;

@@ -1,0 +1,74 @@
+// Dense motion labels from sparse feature labels: superpixel vote, k-NN fill-in
+// for superpixels without features, and the projected-object-mask rule.
+#pragma once
+
+#include <map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/result.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/dense/dense_params.h"
+#include "dymslam/dense/slic.h"
+
+namespace dymslam {
+
+struct Feature;  // dymslam/tracking/types.h
+
+// A labelled image point: 0 static, k > 0 object k. Negative labels are ignored.
+struct LabelledPoint {
+  cv::Point2f uv;
+  int label = 0;
+};
+
+// The labelled points of a tracked frame's features (kp.pt, label).
+std::vector<LabelledPoint> labelledPoints(const std::vector<Feature>& features);
+
+// Label of every superpixel: the label with the most points inside it (ties: static if tied,
+// else the smaller id); a superpixel without points takes the majority label of its k nearest
+// voted superpixels under Superpixels::distance (ties: the nearest's label). All static when
+// no point falls into any superpixel.
+std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn);
+
+// Projects object-frame points into the left image (T_camera_object = T_world_camera^-1 *
+// T_world_object), splats each with a radius of max(min_splat, voxel footprint / 2) px and
+// closes small holes (close_kernel px, odd; 1 = none). CV_8U mask, 255 inside.
+cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
+                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel);
+
+// The 90 % rule: a superpixel labelled k keeps k only if at least `min_inside` of its pixels lie
+// inside masks[k]; objects without an entry in `masks` keep their superpixels. Returns the
+// number of superpixels sent back to static.
+int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
+                           std::vector<int>* labels);
+
+// Per-pixel label image (CV_32S) from superpixel labels.
+cv::Mat labelImage(const Superpixels& sp, const std::vector<int>& sp_labels);
+
+// SLIC + vote + k-NN + projected-mask rule for one frame. Thread-free; reuses buffers.
+class FrameLabeler {
+ public:
+  explicit FrameLabeler(const DenseParams& params) : params_(params), slic_(params) {}
+
+  struct Output {
+    Superpixels superpixels;
+    std::vector<int> sp_labels;
+    cv::Mat labels;           // CV_32S per pixel
+    int rule_reverted = 0;    // superpixels sent back to static by the projected-mask rule
+    double slic_ms = 0, label_ms = 0;
+  };
+
+  // depth: CV_32F metres (0 = none) or empty (colour-only superpixels, e.g. non-keyframes).
+  // masks: projected object masks (object id -> CV_8U); used only if projected_mask_rule.
+  Result<Output> label(const cv::Mat& bgr, const cv::Mat& depth, const std::vector<LabelledPoint>& points,
+                       const std::map<int, cv::Mat>& masks = {});
+
+ private:
+  DenseParams params_;
+  SlicDepth slic_;
+};
+
+}  // namespace dymslam

@@ -1,0 +1,55 @@
+// Multi-motion segmentation of one tracked frame: rigid motions of the features'
+// 3D-3D correspondences (previous -> current camera frame), fitted with the
+// multi-model engine; the cluster that is the ego-motion is label 0 (static).
+// Thread-free; deterministic.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/segmentation/segmentation_params.h"
+#include "dymslam/tracking/types.h"
+
+namespace dymslam {
+
+struct MotionCluster {
+  int label = 0;                   // 0: static (ego-motion), 1..: other motions of this frame
+  SE3 T_cur_prev = SE3::Identity();  // maps previous-camera points of the cluster to the current camera
+  std::vector<int> features;       // feature indices (inliers of the motion)
+  double rms_px = 0;               // reprojection RMS of the inliers
+};
+
+struct SegmentationResult {
+  std::uint64_t frame_index = 0;
+  std::vector<int> labels;              // per feature: cluster label, -1 outlier / no 3D-3D data
+  std::vector<MotionCluster> clusters;  // ordered by label; clusters[0] is static when has_static
+  bool has_static = false;
+  int n_candidates = 0;                 // features with both 3D points
+  int n_clustered = 0;                  // of these, clustered by linkage directly (<= max_points)
+  double time_ms = 0;
+};
+
+class MotionSegmenter {
+ public:
+  explicit MotionSegmenter(SegmentationParams params = {});
+
+  // The camera's own motion prior is the change of frame.T_world_camera since the
+  // previous call (when that call was for the preceding frame index).
+  SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig);
+  // Explicit prior T_cur_prev of the camera (nullopt: none; the largest cluster is static).
+  SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig,
+                             const std::optional<SE3>& camera_T_cur_prev);
+  void reset();
+  const SegmentationParams& params() const { return params_; }
+
+ private:
+  SegmentationParams params_;
+  bool has_prev_ = false;
+  std::uint64_t prev_index_ = 0;
+  SE3 prev_T_world_camera_ = SE3::Identity();
+};
+
+}  // namespace dymslam

@@ -1,0 +1,11 @@
+# Dense 4D reconstruction: stereo depth, superpixel labels, static map, object models.
+# PCL is used only inside object_model.cc (PRIVATE).
+add_library(dymslam_dense
+  dense_params.cc
+  stereo_depth.cc
+  slic.cc
+  labeling.cc
+)
+target_link_libraries(dymslam_dense
+  PUBLIC dymslam_core dymslam_tracking opencv_core opencv_imgproc Eigen3::Eigen
+  PRIVATE opencv_calib3d opencv_imgcodecs)

@@ -1,0 +1,139 @@
+#include "dymslam/dense/dense_params.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace dymslam {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(const cv::FileNode& root) : root_(root) {}
+
+  void readInt(const char* name, int* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt()) return bad(name, "must be an integer");
+    *v = static_cast<int>(n);
+  }
+  void readDouble(const char* name, double* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
+    *v = static_cast<double>(n);
+  }
+  void readBool(const char* name, bool* v) {
+    cv::FileNode n = node(name);
+    if (n.empty()) return;
+    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) return bad(name, "must be 0 or 1");
+    *v = static_cast<int>(n) != 0;
+  }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  cv::FileNode node(const char* name) const {
+    if (root_.empty() || !root_.isMap()) return cv::FileNode();
+    return root_[std::string("Dense.") + name];
+  }
+  void bad(const char* name, const char* what) { errors_.push_back(std::string("Dense.") + name + " " + what); }
+
+  cv::FileNode root_;
+  std::vector<std::string> errors_;
+};
+
+std::string joinErrors(const std::string& head, const std::vector<std::string>& errors) {
+  std::ostringstream ss;
+  ss << head;
+  for (std::size_t i = 0; i < errors.size(); ++i) ss << (i ? "; " : "") << errors[i];
+  return ss.str();
+}
+
+}  // namespace
+
+Status DenseParams::load(const cv::FileNode& node) {
+  Reader r(node);
+  r.readInt("num_disparities", &num_disparities);
+  r.readInt("block_size", &block_size);
+  r.readInt("uniqueness_ratio", &uniqueness_ratio);
+  r.readInt("speckle_window", &speckle_window);
+  r.readInt("speckle_range", &speckle_range);
+  r.readInt("pre_filter_cap", &pre_filter_cap);
+  r.readBool("three_way", &three_way);
+  r.readBool("lr_check", &lr_check);
+  r.readDouble("lr_max_diff", &lr_max_diff);
+  r.readDouble("min_depth", &min_depth);
+  r.readDouble("max_depth", &max_depth);
+  r.readInt("slic_superpixels", &slic_superpixels);
+  r.readInt("slic_iterations", &slic_iterations);
+  r.readInt("slic_subsample", &slic_subsample);
+  r.readDouble("slic_nu", &slic_nu);
+  r.readDouble("slic_nd", &slic_nd);
+  r.readInt("label_knn", &label_knn);
+  r.readBool("projected_mask_rule", &projected_mask_rule);
+  r.readDouble("projected_mask_min_inside", &projected_mask_min_inside);
+  r.readInt("projected_mask_min_points", &projected_mask_min_points);
+  r.readInt("projected_mask_splat", &projected_mask_splat);
+  r.readInt("projected_mask_close", &projected_mask_close);
+  r.readDouble("voxel_size", &voxel_size);
+  r.readInt("fuse_stride", &fuse_stride);
+  r.readDouble("fuse_max_depth", &fuse_max_depth);
+  r.readInt("label_border", &label_border);
+  r.readDouble("depth_edge_disparity", &depth_edge_disparity);
+  r.readDouble("carve_margin_disparity", &carve_margin_disparity);
+  r.readInt("carve_min_votes", &carve_min_votes);
+  r.readDouble("object_voxel_size", &object_voxel_size);
+  r.readInt("object_outlier_k", &object_outlier_k);
+  r.readDouble("object_outlier_std", &object_outlier_std);
+  r.readDouble("object_max_depth", &object_max_depth);
+  r.readInt("object_label_border", &object_label_border);
+  if (!r.errors().empty()) return Error{joinErrors("bad dense settings: ", r.errors())};
+  return check();
+}
+
+Status DenseParams::check() const {
+  std::vector<std::string> e;
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) e.push_back(what);
+  };
+  auto pos = [](double v) { return std::isfinite(v) && v > 0; };
+  need(num_disparities >= 16 && num_disparities <= 512 && num_disparities % 16 == 0,
+       "Dense.num_disparities must be a multiple of 16 in [16, 512] (got " + std::to_string(num_disparities) + ")");
+  need(block_size >= 1 && block_size <= 21 && block_size % 2 == 1, "Dense.block_size must be odd in [1, 21]");
+  need(uniqueness_ratio >= 0 && uniqueness_ratio <= 100, "Dense.uniqueness_ratio must be in [0, 100]");
+  need(speckle_window >= 0, "Dense.speckle_window must be >= 0");
+  need(speckle_range >= 1 && speckle_range <= 64, "Dense.speckle_range must be in [1, 64]");
+  need(pre_filter_cap >= 1 && pre_filter_cap <= 63, "Dense.pre_filter_cap must be in [1, 63]");
+  need(std::isfinite(lr_max_diff) && lr_max_diff >= 0, "Dense.lr_max_diff must be >= 0");
+  need(pos(min_depth), "Dense.min_depth must be > 0");
+  need(pos(max_depth) && max_depth > min_depth, "Dense.max_depth must be > min_depth");
+  need(slic_superpixels >= 4 && slic_superpixels <= 100000, "Dense.slic_superpixels must be in [4, 100000]");
+  need(slic_iterations >= 1 && slic_iterations <= 50, "Dense.slic_iterations must be in [1, 50]");
+  need(slic_subsample >= 1 && slic_subsample <= 4, "Dense.slic_subsample must be in [1, 4]");
+  need(pos(slic_nu), "Dense.slic_nu must be > 0");
+  need(pos(slic_nd), "Dense.slic_nd must be > 0");
+  need(label_knn >= 1 && label_knn <= 50, "Dense.label_knn must be in [1, 50]");
+  need(std::isfinite(projected_mask_min_inside) && projected_mask_min_inside >= 0 && projected_mask_min_inside <= 1,
+       "Dense.projected_mask_min_inside must be in [0, 1]");
+  need(projected_mask_min_points >= 0, "Dense.projected_mask_min_points must be >= 0");
+  need(projected_mask_splat >= 0 && projected_mask_splat <= 10, "Dense.projected_mask_splat must be in [0, 10]");
+  need(projected_mask_close >= 1 && projected_mask_close <= 51 && projected_mask_close % 2 == 1,
+       "Dense.projected_mask_close must be odd in [1, 51]");
+  need(pos(voxel_size) && voxel_size <= 1, "Dense.voxel_size must be in (0, 1] m");
+  need(fuse_stride >= 1 && fuse_stride <= 16, "Dense.fuse_stride must be in [1, 16]");
+  need(pos(fuse_max_depth), "Dense.fuse_max_depth must be > 0");
+  need(label_border >= 0 && label_border <= 50, "Dense.label_border must be in [0, 50]");
+  need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
+  need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
+  need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");
+  need(pos(object_voxel_size) && object_voxel_size <= 1, "Dense.object_voxel_size must be in (0, 1] m");
+  need(object_outlier_k >= 0 && object_outlier_k <= 200, "Dense.object_outlier_k must be in [0, 200]");
+  need(pos(object_outlier_std), "Dense.object_outlier_std must be > 0");
+  need(pos(object_max_depth), "Dense.object_max_depth must be > 0");
+  need(object_label_border >= 0 && object_label_border <= 50, "Dense.object_label_border must be in [0, 50]");
+  if (!e.empty()) return Error{joinErrors("bad dense settings: ", e)};
+  return Status::Ok();
+}
+
+}  // namespace dymslam

@@ -1,0 +1,163 @@
+#include "dymslam/dense/labeling.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "dymslam/tracking/types.h"
+
+namespace dymslam {
+
+std::vector<LabelledPoint> labelledPoints(const std::vector<Feature>& features) {
+  std::vector<LabelledPoint> out;
+  out.reserve(features.size());
+  for (const Feature& f : features) out.push_back({f.kp.pt, f.label});
+  return out;
+}
+
+namespace {
+
+// Majority of (label -> votes); ties go to static, else to the smaller id.
+int majority(const std::map<int, int>& votes) {
+  int best = 0, best_n = -1;
+  for (const auto& [label, n] : votes) {
+    if (n > best_n || (n == best_n && label == 0)) {
+      best = label;
+      best_n = n;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn) {
+  const int M = sp.size();
+  std::vector<std::map<int, int>> votes(M);
+  const int W = sp.labels.cols, H = sp.labels.rows;
+  for (const LabelledPoint& p : points) {
+    if (p.label < 0) continue;
+    const int x = static_cast<int>(std::lround(p.uv.x)), y = static_cast<int>(std::lround(p.uv.y));
+    if (x < 0 || x >= W || y < 0 || y >= H) continue;
+    ++votes[sp.labels.at<int>(y, x)][p.label];
+  }
+  std::vector<int> labels(M, 0);
+  std::vector<int> voted;
+  for (int s = 0; s < M; ++s) {
+    if (votes[s].empty()) continue;
+    labels[s] = majority(votes[s]);
+    voted.push_back(s);
+  }
+  if (voted.empty() || knn < 1) return labels;
+  std::vector<std::pair<double, int>> dist(voted.size());
+  for (int s = 0; s < M; ++s) {
+    if (!votes[s].empty()) continue;
+    for (std::size_t j = 0; j < voted.size(); ++j) dist[j] = {sp.distance(s, voted[j]), voted[j]};
+    const std::size_t k = std::min<std::size_t>(knn, dist.size());
+    std::partial_sort(dist.begin(), dist.begin() + k, dist.end());
+    std::map<int, int> nv;
+    for (std::size_t j = 0; j < k; ++j) ++nv[labels[dist[j].second]];
+    int best_n = 0;
+    for (const auto& kv : nv) best_n = std::max(best_n, kv.second);
+    // Ties: the label of the nearest neighbour among the tied labels.
+    for (std::size_t j = 0; j < k; ++j)
+      if (nv[labels[dist[j].second]] == best_n) {
+        labels[s] = labels[dist[j].second];
+        break;
+      }
+  }
+  return labels;
+}
+
+cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
+                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel) {
+  cv::Mat mask(rig.height, rig.width, CV_8U, cv::Scalar(0));
+  const Eigen::Matrix3f R = T_camera_object.linear().cast<float>();
+  const Eigen::Vector3f t = T_camera_object.translation().cast<float>();
+  const float fx = rig.fx, fy = rig.fy, cx = rig.cx, cy = rig.cy;
+  for (const Eigen::Vector3f& po : points_object) {
+    const Eigen::Vector3f p = R * po + t;
+    if (p.z() < 0.05f) continue;
+    const float u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
+    const int r = std::max(min_splat, static_cast<int>(std::ceil(0.5 * voxel_size * fx / p.z())));
+    const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+    if (iu < -r || iu >= rig.width + r || iv < -r || iv >= rig.height + r) continue;
+    for (int y = std::max(0, iv - r); y <= std::min(rig.height - 1, iv + r); ++y) {
+      std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+      for (int x = std::max(0, iu - r); x <= std::min(rig.width - 1, iu + r); ++x) row[x] = 255;
+    }
+  }
+  if (close_kernel > 1) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(close_kernel, close_kernel));
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
+  }
+  return mask;
+}
+
+int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
+                           std::vector<int>* labels) {
+  const int M = sp.size();
+  if (static_cast<int>(labels->size()) != M || masks.empty()) return 0;
+  std::vector<int> inside(M, 0), total(M, 0);
+  std::vector<const cv::Mat*> mask_of(M, nullptr);
+  for (int s = 0; s < M; ++s) {
+    const int l = (*labels)[s];
+    if (l <= 0) continue;
+    auto it = masks.find(l);
+    if (it != masks.end() && it->second.size() == sp.labels.size() && it->second.type() == CV_8U)
+      mask_of[s] = &it->second;
+  }
+  for (int y = 0; y < sp.labels.rows; ++y) {
+    const int* lp = sp.labels.ptr<int>(y);
+    for (int x = 0; x < sp.labels.cols; ++x) {
+      const int s = lp[x];
+      if (!mask_of[s]) continue;
+      ++total[s];
+      if (mask_of[s]->ptr<std::uint8_t>(y)[x]) ++inside[s];
+    }
+  }
+  int reverted = 0;
+  for (int s = 0; s < M; ++s) {
+    if (!mask_of[s] || total[s] == 0) continue;
+    if (inside[s] < min_inside * total[s]) {
+      (*labels)[s] = 0;
+      ++reverted;
+    }
+  }
+  return reverted;
+}
+
+cv::Mat labelImage(const Superpixels& sp, const std::vector<int>& sp_labels) {
+  cv::Mat out(sp.labels.size(), CV_32S);
+  for (int y = 0; y < out.rows; ++y) {
+    const int* lp = sp.labels.ptr<int>(y);
+    int* op = out.ptr<int>(y);
+    for (int x = 0; x < out.cols; ++x) op[x] = sp_labels[lp[x]];
+  }
+  return out;
+}
+
+Result<FrameLabeler::Output> FrameLabeler::label(const cv::Mat& bgr, const cv::Mat& depth,
+                                                 const std::vector<LabelledPoint>& points,
+                                                 const std::map<int, cv::Mat>& masks) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  Result<Superpixels> sp = slic_.compute(bgr, depth);
+  if (!sp.ok()) return sp.error();
+  const auto t1 = Clock::now();
+  Output out;
+  out.superpixels = std::move(sp.value());
+  out.sp_labels = voteSuperpixelLabels(out.superpixels, points, params_.label_knn);
+  if (params_.projected_mask_rule)
+    out.rule_reverted =
+        applyProjectedMaskRule(out.superpixels, masks, params_.projected_mask_min_inside, &out.sp_labels);
+  out.labels = labelImage(out.superpixels, out.sp_labels);
+  const auto t2 = Clock::now();
+  out.slic_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  out.label_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  return out;
+}
+
+}  // namespace dymslam

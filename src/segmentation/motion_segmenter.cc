@@ -1,0 +1,124 @@
+#include "dymslam/segmentation/motion_segmenter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+
+#include "dymslam/segmentation/rigid_motion.h"
+
+namespace dymslam {
+
+MotionSegmenter::MotionSegmenter(SegmentationParams params) : params_(std::move(params)) {}
+
+void MotionSegmenter::reset() { has_prev_ = false; }
+
+SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig) {
+  std::optional<SE3> prior;
+  if (has_prev_ && frame.index == prev_index_ + 1 && frame.state != TrackingState::kInit)
+    prior = frame.T_world_camera.inverse() * prev_T_world_camera_;
+  has_prev_ = true;
+  prev_index_ = frame.index;
+  prev_T_world_camera_ = frame.T_world_camera;
+  return segment(frame, rig, prior);
+}
+
+SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig,
+                                            const std::optional<SE3>& camera_T_cur_prev) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SegmentationResult out;
+  out.frame_index = frame.index;
+  out.labels.assign(frame.features.size(), -1);
+
+  std::vector<int> idx;  // candidate -> feature index
+  std::vector<Eigen::Vector3d> p_prev, p_cur, obs;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if (!f.has_prev || !f.prev_has_depth || !f.hasDepth() || f.u_right < 0) continue;
+    if (!p_prev.emplace_back(f.p_prev).allFinite() || !f.p_cur.allFinite()) {
+      p_prev.pop_back();
+      continue;
+    }
+    idx.push_back(static_cast<int>(i));
+    p_cur.push_back(f.p_cur);
+    obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
+  }
+  out.n_candidates = static_cast<int>(idx.size());
+  const double thr = params_.inlier_threshold_px;
+  if (out.n_candidates >= std::max(params_.min_cluster_features, 3)) {
+    RigidMotionFamily fam(rig, p_prev, p_cur, obs);
+    fam.huber_px = std::max(1.0, thr * 0.7);
+    const MultiModelResult mm = fitMultipleModels(fam, params_.engineParams(frame.index));
+    out.n_clustered = mm.n_points_clustered;
+
+    // The ego-motion: the cluster most consistent with the camera's motion prior,
+    // otherwise the largest.
+    const int K = static_cast<int>(mm.models.size());
+    int ego = K > 0 ? 0 : -1;
+    if (camera_T_cur_prev && K > 1) {
+      const ModelParams prior = motionToParams(*camera_T_cur_prev);
+      std::vector<double> r;
+      int best = -1, best_n = -1;
+      for (int k = 0; k < K; ++k) {
+        r.resize(mm.members[k].size());
+        fam.residuals(prior, mm.members[k], r.data());
+        const int n = static_cast<int>(std::count_if(r.begin(), r.end(), [&](double v) { return v <= 2 * thr; }));
+        if (n > best_n) {
+          best_n = n;
+          best = k;
+        }
+      }
+      if (best >= 0 && best_n >= 0.3 * mm.members[best].size()) ego = best;
+    }
+    // Clusters that the ego-motion explains are folded into it.
+    std::vector<int> group(K, -1);  // model -> output label
+    std::vector<MotionCluster> clusters;
+    if (ego >= 0) {
+      out.has_static = true;
+      MotionCluster st;
+      st.label = 0;
+      st.T_cur_prev = paramsToMotion(mm.models[ego]);
+      st.features = mm.members[ego];
+      group[ego] = 0;
+      std::vector<double> r;
+      for (int k = 0; k < K; ++k) {
+        if (k == ego) continue;
+        r.resize(mm.members[k].size());
+        fam.residuals(mm.models[ego], mm.members[k], r.data());
+        const auto n = std::count_if(r.begin(), r.end(), [&](double v) { return v <= thr; });
+        if (n >= params_.static_merge_ratio * r.size()) {
+          group[k] = 0;
+          st.features.insert(st.features.end(), mm.members[k].begin(), mm.members[k].end());
+        }
+      }
+      clusters.push_back(std::move(st));
+    }
+    for (int k = 0; k < K; ++k) {
+      if (group[k] >= 0) continue;
+      MotionCluster c;
+      c.label = static_cast<int>(clusters.size());
+      c.T_cur_prev = paramsToMotion(mm.models[k]);
+      c.features = mm.members[k];
+      group[k] = c.label;
+      clusters.push_back(std::move(c));
+    }
+    // Candidate indices -> feature indices; RMS per cluster.
+    for (MotionCluster& c : clusters) {
+      std::sort(c.features.begin(), c.features.end());
+      double se = 0;
+      for (int j : c.features) {
+        const double e = stereoReprojectionError(rig, c.T_cur_prev, p_prev[j], obs[j]);
+        se += e * e;
+      }
+      c.rms_px = c.features.empty() ? 0 : std::sqrt(se / c.features.size());
+      for (int& j : c.features) {
+        out.labels[idx[j]] = c.label;
+        j = idx[j];
+      }
+    }
+    out.clusters = std::move(clusters);
+  }
+  out.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace dymslam

@@ -1,0 +1,41 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/dense/dense_params.h"
+
+namespace dymslam {
+namespace {
+
+cv::FileNode parse(cv::FileStorage* fs, const std::string& yaml) {
+  fs->open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  return fs->root();
+}
+
+TEST(DenseParams, DefaultsPass) { EXPECT_TRUE(DenseParams().check().ok()); }
+
+TEST(DenseParams, LoadsKeys) {
+  cv::FileStorage fs;
+  DenseParams p;
+  ASSERT_TRUE(p.load(parse(&fs, "%YAML:1.0\nDense.num_disparities: 64\nDense.voxel_size: 0.03\nDense.lr_check: 0\n")).ok());
+  EXPECT_EQ(p.num_disparities, 64);
+  EXPECT_DOUBLE_EQ(p.voxel_size, 0.03);
+  EXPECT_FALSE(p.lr_check);
+}
+
+TEST(DenseParams, ReportsEveryBadKey) {
+  cv::FileStorage fs;
+  DenseParams p;
+  const Status s = p.load(parse(&fs, "%YAML:1.0\nDense.num_disparities: 50\nDense.block_size: 4\nDense.lr_check: 3\n"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("Dense.lr_check"), std::string::npos) << s.message();
+  p = DenseParams();
+  p.num_disparities = 50;
+  p.block_size = 4;
+  const Status c = p.check();
+  EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
+  EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
+}
+
+}  // namespace
+}  // namespace dymslam

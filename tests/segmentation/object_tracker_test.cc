@@ -1,0 +1,118 @@
+// Object ids over a synthetic sequence (occlusion, a new object) and object poses.
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "dymslam/segmentation/motion_segmenter.h"
+#include "dymslam/segmentation/object_tracker.h"
+#include "synthetic_motion.h"
+
+namespace dymslam {
+namespace {
+
+struct Run {
+  std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
+  std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
+  std::set<int> static_called_object;                // frames where static majority got an id
+  std::map<long, int> last_track_labels;
+  int frames = 0;
+};
+
+// Runs segmentation + object tracking; each estimated object is compared with the
+// ground-truth label of the majority of its features.
+Run runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames) {
+  Run run;
+  MotionSegmenter seg;
+  ObjectTracker tracker;
+  const StereoRig rig = test::syntheticRig();
+  for (int f = 0; f < n_frames; ++f) {
+    const test::SynthFrame sf = seq.frame(f, 0.05);
+    const SegmentationResult s = seg.segment(sf.frame, rig);
+    const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+    ++run.frames;
+    run.last_track_labels = r.track_labels;
+    for (const ObjectObservation& o : r.objects) {
+      std::map<int, int> c;
+      for (int i : o.features) ++c[sf.gt_label[i]];
+      int gt = -1, best = -1;
+      for (const auto& [l, n] : c)
+        if (n > best) {
+          best = n;
+          gt = l;
+        }
+      if (gt == 0) run.static_called_object.insert(f);
+      if (gt <= 0) continue;
+      ++run.votes[gt][o.id];
+      for (const auto& so : objs)
+        if (so.id == gt) run.poses[o.id].push_back({so.pose(f), o.T_world_object});
+    }
+  }
+  return run;
+}
+
+TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
+  test::SyntheticSequence seq(11, 0.5);
+  seq.addStatic(500);
+  test::SynthObject a;
+  a.id = 1;
+  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 70, 0.7);
+  a.T_wo0 = test::makePose(0, Eigen::Vector3d(-1.0, 0.3, 5));
+  a.velocity = Eigen::Vector3d(0.0, 0, 0.12);
+  a.yaw_rate = 0.02;
+  test::SynthObject b;
+  b.id = 2;
+  b.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.6);
+  b.T_wo0 = test::makePose(0.3, Eigen::Vector3d(1.8, 0.2, 7));
+  b.velocity = Eigen::Vector3d(-0.06, 0, 0.08);
+  b.hidden_from = 10;  // 5-frame occlusion; its tracks restart afterwards
+  b.hidden_to = 14;
+  test::SynthObject c;
+  c.id = 3;
+  c.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.6);
+  c.T_wo0 = test::makePose(0, Eigen::Vector3d(0.3, -0.3, 8));
+  c.velocity = Eigen::Vector3d(0.05, 0.0, 0.05);
+  c.yaw_rate = -0.03;
+  c.first_frame = 18;
+  for (const auto& o : {a, b, c}) seq.addObject(o);
+  const Run run = runSequence(seq, {a, b, c}, 30);
+
+  EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
+                                                << " frames";
+  std::set<int> used;
+  for (int gt : {1, 2, 3}) {
+    ASSERT_TRUE(run.votes.count(gt)) << "object " << gt << " never found";
+    const auto& v = run.votes.at(gt);
+    EXPECT_EQ(v.size(), 1u) << "object " << gt << " got " << v.size() << " ids";
+    const int id = v.begin()->first;
+    EXPECT_GE(id, 1);
+    EXPECT_TRUE(used.insert(id).second) << "id " << id << " used twice";
+    const int expected_frames = gt == 1 ? 30 : gt == 2 ? 25 : 12;
+    EXPECT_GE(v.begin()->second, expected_frames - 3) << "object " << gt;  // confirmation delay
+  }
+  // ids are assigned in order of appearance: the late object gets the newest id
+  EXPECT_EQ(run.votes.at(3).begin()->first, 3);
+
+  // Object poses: T_est(f) = T_gt(f) * X with a constant X.
+  for (const auto& [id, pairs] : run.poses) {
+    ASSERT_GE(pairs.size(), 5u);
+    const SE3 X = pairs.front().first.inverse() * pairs.front().second;
+    double se = 0, max_e = 0;
+    for (const auto& [gt, est] : pairs) {
+      const double e = ((gt * X).translation() - est.translation()).norm();
+      se += e * e;
+      max_e = std::max(max_e, e);
+    }
+    const double rmse = std::sqrt(se / pairs.size());
+    EXPECT_LT(rmse, 0.05) << "object id " << id;
+    std::printf("object id %d: %zu frames, position rmse %.4f m, max %.4f m\n", id, pairs.size(), rmse, max_e);
+  }
+  // Feedback for tracking: object tracks get their id, static tracks 0.
+  int n_obj = 0, n_static = 0;
+  for (const auto& [t, l] : run.last_track_labels) (l > 0 ? n_obj : n_static) += 1;
+  EXPECT_GT(n_obj, 50);
+  EXPECT_GT(n_static, 100);
+}
+
+}  // namespace
+}  // namespace dymslam
