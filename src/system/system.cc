@@ -22,13 +22,16 @@ Status SystemParams::load(const cv::FileNode& root) {
     else
       queue_capacity = static_cast<std::size_t>(static_cast<int>(cap));
   }
-  const cv::FileNode lm = root["System.local_mapping"];
-  if (!lm.empty()) {
-    if (!lm.isInt() || (static_cast<int>(lm) != 0 && static_cast<int>(lm) != 1))
-      errors += "System.local_mapping must be 0 or 1; ";
+  auto readFlag = [&](const char* key, bool* value) {
+    const cv::FileNode n = root[key];
+    if (n.empty()) return;
+    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1))
+      errors += std::string(key) + " must be 0 or 1; ";
     else
-      local_mapping = static_cast<int>(lm) == 1;
-  }
+      *value = static_cast<int>(n) == 1;
+  };
+  readFlag("System.local_mapping", &local_mapping);
+  readFlag("System.map_feedback", &map_feedback);
   Status t = tracker.load(root);
   if (!t) errors += t.message() + "; ";
   Status m = mapping.load(root);
@@ -128,7 +131,7 @@ struct System::Impl {
     out.index = in.frame.index;
     out.timestamp = in.frame.timestamp;
     out.skipped = in.skipped;
-    if (map_updates) {
+    if (map_updates && params.map_feedback) {
       if (auto u = map_updates->tryPopLatest()) tracker.applyMapPoints((*u)->points);
     }
     if (!in.skipped) out.frame = std::make_shared<const TrackedFrame>(tracker.track(in.frame));
@@ -150,6 +153,7 @@ struct System::Impl {
     }
     Status st = writer ? writer->writeCameraPose(t.index, t.timestamp, T, estimated) : Status::Ok();
     if (!st) throw std::runtime_error(st.message());
+    if (options.on_pose) options.on_pose(t.index, t.timestamp, estimated);
     written.fetch_add(1, std::memory_order_relaxed);
     if (!t.skipped) processed.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;

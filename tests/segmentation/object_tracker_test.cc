@@ -11,7 +11,7 @@
 namespace dymslam {
 namespace {
 
-struct Run {
+struct SeqRun {
   std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
   std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
   std::set<int> static_called_object;                // frames where static majority got an id
@@ -21,8 +21,8 @@ struct Run {
 
 // Runs segmentation + object tracking; each estimated object is compared with the
 // ground-truth label of the majority of its features.
-Run runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames) {
-  Run run;
+SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames) {
+  SeqRun run;
   MotionSegmenter seg;
   ObjectTracker tracker;
   const StereoRig rig = test::syntheticRig();
@@ -75,7 +75,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   c.yaw_rate = -0.03;
   c.first_frame = 18;
   for (const auto& o : {a, b, c}) seq.addObject(o);
-  const Run run = runSequence(seq, {a, b, c}, 30);
+  const SeqRun run = runSequence(seq, {a, b, c}, 30);
 
   EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
                                                 << " frames";

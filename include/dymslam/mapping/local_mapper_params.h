@@ -29,9 +29,9 @@ struct LocalMapperParams {
 
   // --- local bundle adjustment ---
   bool ba = true;
-  int window_size = 7;
-  int ba_iterations = 10;            // per pass (two passes: robust, then without outliers)
-  double ba_time_budget_ms = 100;    // 0: no limit
+  int window_size = 5;
+  int ba_iterations = 5;             // per pass (two passes: robust, then without outliers)
+  double ba_time_budget_ms = 60;     // 0: no limit
   int ba_threads = 1;
   bool ba_dense_schur = false;       // see BaParams::dense_schur
 

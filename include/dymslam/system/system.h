@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -31,6 +32,10 @@ struct SystemParams {
   TrackerParams tracker;
   LocalMapperParams mapping;
   bool local_mapping = true;       // System.local_mapping: run the local-mapping (BA) stage
+  // System.map_feedback: tracking takes the BA-refined points. Off by default: on the
+  // dev sequences the tracker's own per-frame fusion of every observation is already
+  // more accurate than the keyframe-only BA (see README "Status").
+  bool map_feedback = false;
   std::size_t queue_capacity = 4;  // items per edge in threaded mode
   // Reads the "System.*" keys and each module's keys; reports every bad value.
   Status load(const cv::FileNode& root);
@@ -44,6 +49,9 @@ Result<SystemParams> loadSystemParams(const std::string& yaml_path);
 struct SystemOptions {
   bool sequential = false;
   QueuePolicy input_policy = QueuePolicy::kBlock;  // kKeepNewest for live cameras
+  // Called in the output stage right after a frame's camera pose is written (live
+  // latency measurement); may be empty.
+  std::function<void(std::uint64_t index, double timestamp, bool estimated)> on_pose;
 };
 
 // One input item: a frame, or the index/time of an input frame that could not be read.

@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include "dymslam/dense/labeling.h"
+
+namespace dymslam {
+namespace {
+
+// A crafted 4x1 strip of superpixels, each 10x10 px, with hand-set statistics.
+Superpixels strip(int n) {
+  Superpixels sp;
+  sp.labels = cv::Mat(10, 10 * n, CV_32S);
+  for (int x = 0; x < 10 * n; ++x) sp.labels.col(x).setTo(x / 10);
+  sp.sp.resize(n);
+  for (int k = 0; k < n; ++k) {
+    sp.sp[k].x = 10 * k + 4.5f;
+    sp.sp[k].y = 4.5f;
+    sp.sp[k].count = 100;
+  }
+  sp.w_colour = 1.0 / 100;
+  sp.w_space = 1.0 / 100;
+  sp.w_depth = 1.0 / 0.0016;
+  sp.step = 10;
+  return sp;
+}
+
+TEST(Labels, MajorityVoteInsideSuperpixels) {
+  Superpixels sp = strip(3);
+  std::vector<LabelledPoint> pts = {
+      {{2, 2}, 1}, {{3, 5}, 1}, {{4, 6}, 0},   // sp 0: 1 wins
+      {{12, 2}, 2}, {{13, 3}, 0},              // sp 1: tie -> static
+      {{22, 2}, 2}, {{23, 3}, 1},              // sp 2: tie between objects -> smaller id
+      {{500, 5}, 1}, {{25, 5}, -1},            // off the image / ignored
+  };
+  const std::vector<int> l = voteSuperpixelLabels(sp, pts, 5);
+  EXPECT_EQ(l, (std::vector<int>{1, 0, 1}));
+}
+
+TEST(Labels, KnnUsesColourPositionAndInverseDepth) {
+  Superpixels sp = strip(6);
+  // Superpixel 5 has no features. Its nearest in position is 4 (static), but in colour and
+  // inverse depth it matches 0, 1, 2 (object 3).
+  for (int k : {0, 1, 2, 5}) {
+    sp.sp[k].L = 200;
+    sp.sp[k].inv_depth = 0.5f;
+  }
+  for (int k : {3, 4}) {
+    sp.sp[k].L = 50;
+    sp.sp[k].inv_depth = 0.2f;
+  }
+  std::vector<LabelledPoint> pts;
+  for (int k : {0, 1, 2}) pts.push_back({{10.f * k + 5, 5}, 3});
+  for (int k : {3, 4}) pts.push_back({{10.f * k + 5, 5}, 0});
+  EXPECT_EQ(voteSuperpixelLabels(sp, pts, 3)[5], 3);
+  // With k = 1 the nearest (superpixel 2, 3 steps away but the same colour/depth) decides.
+  EXPECT_EQ(voteSuperpixelLabels(sp, pts, 1)[5], 3);
+  // Same colour and depth everywhere: position decides (4 and 3 are nearest, static).
+  for (int k = 0; k < 6; ++k) sp.sp[k].L = 100, sp.sp[k].inv_depth = 0.3f;
+  EXPECT_EQ(voteSuperpixelLabels(sp, pts, 1)[5], 0);
+  EXPECT_EQ(voteSuperpixelLabels(sp, pts, 2)[5], 0);
+  // No points at all: everything static.
+  EXPECT_EQ(voteSuperpixelLabels(sp, {}, 3), std::vector<int>(6, 0));
+}
+
+TEST(Labels, ProjectedMaskRuleKeepsOnlyMostlyInsideSuperpixels) {
+  Superpixels sp = strip(4);
+  std::vector<int> labels = {1, 1, 2, 0};
+  cv::Mat m1(10, 40, CV_8U, cv::Scalar(0));
+  m1(cv::Rect(0, 0, 10, 10)).setTo(255);   // sp 0 fully inside
+  m1(cv::Rect(10, 0, 10, 9)).setTo(255);   // sp 1: 90 % inside
+  std::map<int, cv::Mat> masks = {{1, m1}};
+  std::vector<int> a = labels;
+  EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &a), 0);
+  EXPECT_EQ(a, labels);  // object 2 has no mask (model too small): untouched
+  m1(cv::Rect(10, 8, 10, 1)).setTo(0);     // sp 1: 80 % inside -> static
+  std::vector<int> b = labels;
+  EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &b), 1);
+  EXPECT_EQ(b, (std::vector<int>{1, 0, 2, 0}));
+  const cv::Mat img = labelImage(sp, b);
+  EXPECT_EQ(img.at<int>(5, 5), 1);
+  EXPECT_EQ(img.at<int>(5, 25), 2);
+  EXPECT_EQ(img.at<int>(5, 15), 0);
+}
+
+TEST(Labels, ProjectModelMaskCoversTheModel) {
+  StereoRig rig;
+  rig.width = 200;
+  rig.height = 100;
+  rig.fx = rig.fy = 100;
+  rig.cx = 99.5;
+  rig.cy = 49.5;
+  rig.baseline = 0.1;
+  // A 0.4 x 0.4 m square of points every 1 cm, 2 m in front of the camera, in an object frame
+  // shifted by (0.5, 0, 2).
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j) pts.emplace_back(-0.2f + 0.01f * i, -0.2f + 0.01f * j, 0.f);
+  SE3 T = SE3::Identity();
+  T.translation() = Eigen::Vector3d(0.5, 0, 2);
+  const cv::Mat m = projectModelMask(pts, T, rig, 0.01, 1, 5);
+  // Projects to u in [0.3/2*100 + 99.5 ...]: x from 0.3 to 0.7 -> u 114.5..134.5, v 39.5..59.5.
+  EXPECT_EQ(m.at<std::uint8_t>(50, 125), 255);
+  EXPECT_EQ(m.at<std::uint8_t>(41, 116), 255);
+  EXPECT_EQ(m.at<std::uint8_t>(50, 100), 0);
+  EXPECT_EQ(m.at<std::uint8_t>(70, 125), 0);
+  const int area = cv::countNonZero(m);
+  EXPECT_GT(area, 18 * 18);
+  EXPECT_LT(area, 26 * 26);
+}
+
+}  // namespace
+}  // namespace dymslam
