@@ -5,7 +5,15 @@ add_library(dymslam_dense
   stereo_depth.cc
   slic.cc
   labeling.cc
+  fusion_util.cc
+  voxel_map.cc
+  object_model.cc
+  ply_io.cc
+  map_metrics.cc
+  scene_export.cc
 )
 target_link_libraries(dymslam_dense
   PUBLIC dymslam_core dymslam_tracking opencv_core opencv_imgproc Eigen3::Eigen
-  PRIVATE opencv_calib3d opencv_imgcodecs)
+  PRIVATE opencv_calib3d opencv_imgcodecs ${PCL_LIBRARIES})
+target_include_directories(dymslam_dense PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(dymslam_dense PRIVATE ${PCL_DEFINITIONS})

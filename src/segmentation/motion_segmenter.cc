@@ -92,12 +92,26 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
       }
       clusters.push_back(std::move(st));
     }
+    // Points that the ego-motion explains as well are static (far points are ambiguous
+    // under small translations); the remaining members of a moving cluster are refitted.
+    std::vector<double> r;
     for (int k = 0; k < K; ++k) {
       if (group[k] >= 0) continue;
+      std::vector<int> keep = mm.members[k];
+      if (ego >= 0) {
+        r.resize(keep.size());
+        fam.residuals(mm.models[ego], keep, r.data());
+        std::vector<int> moving;
+        for (std::size_t j = 0; j < keep.size(); ++j)
+          (r[j] <= thr ? clusters[0].features : moving).push_back(keep[j]);
+        keep = std::move(moving);
+      }
+      if (static_cast<int>(keep.size()) < params_.min_cluster_features) continue;
       MotionCluster c;
+      ModelParams m;
+      c.T_cur_prev = paramsToMotion(fam.fit(keep, &m) ? m : mm.models[k]);
       c.label = static_cast<int>(clusters.size());
-      c.T_cur_prev = paramsToMotion(mm.models[k]);
-      c.features = mm.members[k];
+      c.features = std::move(keep);
       group[k] = c.label;
       clusters.push_back(std::move(c));
     }

@@ -44,6 +44,14 @@ int PreferenceSet::count() const {
   return c;
 }
 
+// POPCNT when the CPU has it (the build does not assume -march=native).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define DYMSLAM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#else
+#define DYMSLAM_POPCNT_CLONES
+#endif
+
+DYMSLAM_POPCNT_CLONES
 double jaccardDistance(const PreferenceSet& a, const PreferenceSet& b) {
   int inter = 0, uni = 0;
   const std::size_t n = std::min(a.bits.size(), b.bits.size());
