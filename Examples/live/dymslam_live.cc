@@ -21,7 +21,7 @@
 #include "dymslam/pipeline/progress_line.h"
 #include "dymslam/pipeline/run_control.h"
 #include "dymslam/system/system.h"
-#include "pose_latency.h"
+#include "monotonic_clock.h"
 
 using namespace dymslam;
 
@@ -174,6 +174,10 @@ int main(int argc, char** argv) {
   SystemOptions opts;
   opts.sequential = false;
   opts.input_policy = QueuePolicy::kKeepNewest;
+  // Capture-to-pose latency: frame timestamps are kernel capture times (CLOCK_MONOTONIC).
+  opts.on_pose = [&profiler](std::uint64_t, double ts, bool estimated) {
+    if (estimated) profiler.record("latency.capture_to_pose", (monotonicSeconds() - ts) * 1e3);
+  };
   System system(rig, *params, opts, writer->get(), &profiler);
   if (Status st = system.start(); !st) {
     LOG_ERROR << st.message();
@@ -208,11 +212,8 @@ int main(int argc, char** argv) {
   auto queue = std::make_shared<SpscQueue<StereoFrame>>(1, QueuePolicy::kKeepNewest, "capture");
   V4l2Camera* cam = camera->get();
   CaptureThread capture(std::move(camera.value()), rectifier.value(), queue, cap_opts, &profiler);
-  PoseLatencyFollower follower(output + "/camera_tum.txt", &profiler);
-  follower.start();
   if (Status st = capture.start(); !st) {
     LOG_ERROR << st.message();
-    follower.stop();
     system.stop();
     return 1;
   }
@@ -260,7 +261,6 @@ int main(int argc, char** argv) {
   const Status capture_status = capture.join();
   if (summary.interrupted) system.stop();
   Status st = system.finish();
-  follower.stop();
   Status rec_status;
   if (record_module) {
     record_q->close();

@@ -76,6 +76,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("projected_mask_min_points", &projected_mask_min_points);
   r.readInt("projected_mask_splat", &projected_mask_splat);
   r.readInt("projected_mask_close", &projected_mask_close);
+  r.readInt("projected_mask_dilate", &projected_mask_dilate);
   r.readDouble("voxel_size", &voxel_size);
   r.readInt("fuse_stride", &fuse_stride);
   r.readDouble("fuse_max_depth", &fuse_max_depth);
@@ -83,6 +84,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
   r.readInt("carve_min_votes", &carve_min_votes);
+  r.readInt("map_min_support", &map_min_support);
   r.readDouble("object_voxel_size", &object_voxel_size);
   r.readInt("object_outlier_k", &object_outlier_k);
   r.readDouble("object_outlier_std", &object_outlier_std);
@@ -120,6 +122,8 @@ Status DenseParams::check() const {
   need(projected_mask_splat >= 0 && projected_mask_splat <= 10, "Dense.projected_mask_splat must be in [0, 10]");
   need(projected_mask_close >= 1 && projected_mask_close <= 51 && projected_mask_close % 2 == 1,
        "Dense.projected_mask_close must be odd in [1, 51]");
+  need(projected_mask_dilate >= 0 && projected_mask_dilate <= 50, "Dense.projected_mask_dilate must be in [0, 50]");
+  need(map_min_support >= 1, "Dense.map_min_support must be >= 1");
   need(pos(voxel_size) && voxel_size <= 1, "Dense.voxel_size must be in (0, 1] m");
   need(fuse_stride >= 1 && fuse_stride <= 16, "Dense.fuse_stride must be in [1, 16]");
   need(pos(fuse_max_depth), "Dense.fuse_max_depth must be > 0");

@@ -72,7 +72,7 @@ std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<L
 }
 
 cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
-                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel) {
+                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel, int dilate) {
   cv::Mat mask(rig.height, rig.width, CV_8U, cv::Scalar(0));
   const Eigen::Matrix3f R = T_camera_object.linear().cast<float>();
   const Eigen::Vector3f t = T_camera_object.translation().cast<float>();
@@ -92,6 +92,10 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
   if (close_kernel > 1) {
     const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(close_kernel, close_kernel));
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
+  }
+  if (dilate > 0) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * dilate + 1, 2 * dilate + 1));
+    cv::dilate(mask, mask, k);
   }
   return mask;
 }

@@ -129,11 +129,50 @@ class Engine {
     MultiModelResult res;
     const int N = f_.size();
     const int m = f_.minimalSampleSize();
+    const int min_size = std::max(p_.min_cluster_size, m);
     res.labels.assign(N, -1);
     res.n_hypotheses = p_.n_hypotheses;
-    if (N < std::max(m, 1)) return res;
-    chooseSubset(N);
-    res.n_points_clustered = static_cast<int>(sub_.size());
+    std::vector<int> all(N);
+    std::iota(all.begin(), all.end(), 0);
+    std::vector<ModelParams> models = fitModels(all, &res);
+    // Outlier passes: the points no model explains are clustered again on their own
+    // (a small structure can lose its cluster to a large one during linkage).
+    for (int pass = 0; pass < p_.outlier_passes; ++pass) {
+      std::vector<std::vector<int>> groups = assign(models, all);
+      std::vector<char> used(N, 0);
+      for (const auto& g : groups)
+        for (int i : g) used[i] = 1;
+      std::vector<int> rest;
+      for (int i = 0; i < N; ++i)
+        if (!used[i]) rest.push_back(i);
+      if (static_cast<int>(rest.size()) < 2 * min_size) break;
+      MultiModelResult tmp;
+      std::vector<ModelParams> extra = fitModels(rest, &tmp);
+      if (extra.empty()) break;
+      models.insert(models.end(), extra.begin(), extra.end());
+      groups = assign(models, all);
+      pruneAndRefit(&models, &groups, all);
+    }
+    std::vector<std::vector<int>> groups = assign(models, all);
+    std::vector<int> order(models.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return groups[a].size() > groups[b].size(); });
+    for (int k : order) {
+      if (static_cast<int>(groups[k].size()) < min_size) continue;
+      const int label = static_cast<int>(res.models.size());
+      for (int i : groups[k]) res.labels[i] = label;
+      res.models.push_back(models[k]);
+      res.members.push_back(groups[k]);
+    }
+    return res;
+  }
+
+  // Clustering + refinement on the data points `universe`; returns the refined models.
+  std::vector<ModelParams> fitModels(const std::vector<int>& universe, MultiModelResult* res) {
+    const int m = f_.minimalSampleSize();
+    if (static_cast<int>(universe.size()) < std::max(m, 1)) return {};
+    chooseSubset(universe);
+    if (res->n_points_clustered == 0) res->n_points_clustered = static_cast<int>(sub_.size());
     buildNeighbours();
 
     // Initial hypotheses from the whole subset, then rounds of linkage + resampling.
@@ -142,7 +181,7 @@ class Engine {
     std::vector<std::vector<int>> clusters;
     for (int round = 0; round < std::max(1, p_.rounds); ++round) {
       clusters = jLinkage(preferences(hyps));
-      res.rounds_run = round + 1;
+      res->rounds_run = std::max(res->rounds_run, round + 1);
       for (std::size_t c = 0; c < clusters.size(); ++c)
         for (int i : clusters[c]) part[i] = static_cast<int>(c);
       if (round > 0 && part == prev_part) break;
@@ -150,7 +189,7 @@ class Engine {
       if (round + 1 < p_.rounds) hyps = sampleHypotheses(clusters, p_.n_hypotheses);
     }
 
-    // Refinement per cluster (local indices -> subset points).
+    // Refinement per cluster (local indices -> data points).
     std::vector<ModelParams> models;
     for (const auto& c : clusters) {
       if (static_cast<int>(c.size()) < std::max(p_.min_cluster_size, m)) continue;
@@ -162,33 +201,17 @@ class Engine {
     std::vector<std::vector<int>> groups = assign(models, sub_);
     pruneAndRefit(&models, &groups, sub_);
     mergeClusters(&models, &groups);
-
-    // All points: assignment, refit, assignment again.
-    std::vector<int> all(N);
-    std::iota(all.begin(), all.end(), 0);
     for (int it = 0; it < 2; ++it) {
-      groups = assign(models, all);
-      pruneAndRefit(&models, &groups, all);
+      groups = assign(models, universe);
+      pruneAndRefit(&models, &groups, universe);
     }
-    groups = assign(models, all);
-    std::vector<int> order(models.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return groups[a].size() > groups[b].size(); });
-    for (int k : order) {
-      if (static_cast<int>(groups[k].size()) < std::max(p_.min_cluster_size, m)) continue;
-      const int label = static_cast<int>(res.models.size());
-      for (int i : groups[k]) res.labels[i] = label;
-      res.models.push_back(models[k]);
-      res.members.push_back(groups[k]);
-    }
-    return res;
+    return models;
   }
 
  private:
-  void chooseSubset(int N) {
-    sub_.resize(N);
-    std::iota(sub_.begin(), sub_.end(), 0);
-    if (p_.max_points > 0 && N > p_.max_points) {
+  void chooseSubset(const std::vector<int>& universe) {
+    sub_ = universe;
+    if (p_.max_points > 0 && static_cast<int>(sub_.size()) > p_.max_points) {
       std::shuffle(sub_.begin(), sub_.end(), rng_);
       sub_.resize(p_.max_points);
       std::sort(sub_.begin(), sub_.end());

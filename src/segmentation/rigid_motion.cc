@@ -1,5 +1,6 @@
 #include "dymslam/segmentation/rigid_motion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -125,10 +126,13 @@ bool RigidMotionFamily::isDegenerate(const std::vector<int>& s) const {
     const Eigen::Vector3d a = (*P)[s[1]] - (*P)[s[0]], b = (*P)[s[2]] - (*P)[s[0]];
     if (0.5 * a.cross(b).norm() < min_triangle_area) return true;
   }
+  // Side lengths must agree within the stereo depth uncertainty sigma_z = z^2 / bf * 1 px.
+  const double ibf = 1.0 / rig_.bf();
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3;
     const double lp = (p_prev_[s[i]] - p_prev_[s[j]]).norm(), lc = (p_cur_[s[i]] - p_cur_[s[j]]).norm();
-    if (std::abs(lp - lc) > rigidity_tolerance * (1 + lp)) return true;
+    const double sz = std::max({p_prev_[s[i]].z(), p_prev_[s[j]].z(), p_cur_[s[i]].z(), p_cur_[s[j]].z()});
+    if (std::abs(lp - lc) > rigidity_tolerance + 3 * sz * sz * ibf) return true;
   }
   return false;
 }
@@ -143,7 +147,7 @@ bool RigidMotionFamily::fit(const std::vector<int>& points, ModelParams* model) 
   }
   SE3 T;
   if (!alignPointSets(a, b, &T)) return false;
-  if (points.size() > 3 && refine_iterations > 0) {
+  if (refine_iterations > 0) {
     for (int i : points) o.push_back(obs_[i]);
     refineStereoMotion(rig_, a, o, huber_px, refine_iterations, &T);
   }

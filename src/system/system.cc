@@ -32,6 +32,13 @@ Status SystemParams::load(const cv::FileNode& root) {
   };
   readFlag("System.local_mapping", &local_mapping);
   readFlag("System.map_feedback", &map_feedback);
+  const cv::FileNode mf = root["System.mapping_min_frames"];
+  if (!mf.empty()) {
+    if (!mf.isInt() || static_cast<int>(mf) < 1)
+      errors += "System.mapping_min_frames must be an integer >= 1; ";
+    else
+      mapping_min_frames = static_cast<int>(mf);
+  }
   Status t = tracker.load(root);
   if (!t) errors += t.message() + "; ";
   Status m = mapping.load(root);
@@ -103,6 +110,9 @@ struct System::Impl {
       map_updates = std::make_shared<SpscQueue<MapUpdateMsg>>(1, QueuePolicy::kKeepNewest, "map_updates");
       tracking->addOutput<KeyframeMsg>(keyframes, [this](const TrackingOutput& t) -> std::optional<KeyframeMsg> {
         if (!t.frame || !t.frame->is_keyframe) return std::nullopt;
+        if (last_mapped >= 0 && static_cast<long long>(t.index) - last_mapped < params.mapping_min_frames)
+          return std::nullopt;
+        last_mapped = static_cast<long long>(t.index);
         new_keyframe.store(true, std::memory_order_release);  // cuts a running BA short
         return t.frame;
       });
@@ -174,6 +184,7 @@ struct System::Impl {
   std::shared_ptr<SpscQueue<MapUpdateMsg>> map_updates;
   std::unique_ptr<PipelineModule<KeyframeMsg, MapUpdateMsg>> mapping;
   std::atomic<bool> new_keyframe{false};
+  long long last_mapped = -1;  // frame index of the last keyframe sent to mapping (tracking thread)
   std::atomic<std::uint64_t> keyframes_mapped{0};
   ModuleList modules;
   bool started = false, finished = false, was_lost = false;

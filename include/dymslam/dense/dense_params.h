@@ -33,9 +33,10 @@ struct DenseParams {
   int label_knn = 5;                     // superpixels without features: vote of k nearest labelled ones
   bool projected_mask_rule = true;       // object superpixels must lie inside the projected object model
   double projected_mask_min_inside = 0.9;
-  int projected_mask_min_points = 300;   // smaller models do not apply the rule
+  int projected_mask_min_points = 1000;   // smaller models do not apply the rule
   int projected_mask_splat = 1;          // minimum splat radius (px)
   int projected_mask_close = 7;          // morphological close kernel (px, odd; 1: off)
+  int projected_mask_dilate = 5;         // then grown by this many px (silhouette tolerance, lets models grow)
 
   // --- static background map ---
   double voxel_size = 0.025;             // metres
@@ -45,6 +46,7 @@ struct DenseParams {
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)
   int carve_min_votes = 2;               // and at least this many such keyframes (and >= supports)
+  int map_min_support = 2;               // exported points: seen consistently in at least this many keyframes
 
   // --- object models (PCL voxel grid + statistical outlier removal) ---
   double object_voxel_size = 0.01;       // metres

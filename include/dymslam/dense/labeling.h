@@ -35,9 +35,10 @@ std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<L
 
 // Projects object-frame points into the left image (T_camera_object = T_world_camera^-1 *
 // T_world_object), splats each with a radius of max(min_splat, voxel footprint / 2) px and
-// closes small holes (close_kernel px, odd; 1 = none). CV_8U mask, 255 inside.
+// closes small holes (close_kernel px, odd; 1 = none), then grows the mask by `dilate` px.
+// CV_8U mask, 255 inside.
 cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
-                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel);
+                         const StereoRig& rig, double voxel_size, int min_splat, int close_kernel, int dilate = 0);
 
 // The 90 % rule: a superpixel labelled k keeps k only if at least `min_inside` of its pixels lie
 // inside masks[k]; objects without an entry in `masks` keep their superpixels. Returns the

@@ -36,8 +36,8 @@ SE3 paramsToMotion(const ModelParams& m);
 // Data: p_prev (previous camera frame), p_cur (current camera frame, from stereo),
 // obs = measured (u_l, v, u_r) in the current images. Model: T_cur_prev.
 // Minimal sample: 3 (Umeyama/Horn), degenerate when the triangle is nearly a line in
-// either frame or its side lengths are not preserved (not a rigid motion).
-// Refit: Umeyama followed by Huber Gauss-Newton on the reprojection error.
+// either frame or its side lengths change beyond the stereo depth uncertainty.
+// Fit (minimal and refit): Umeyama, then Huber Gauss-Newton on the reprojection error.
 class RigidMotionFamily : public ModelFamily {
  public:
   RigidMotionFamily(const StereoRig& rig, std::vector<Eigen::Vector3d> p_prev, std::vector<Eigen::Vector3d> p_cur,
@@ -52,7 +52,7 @@ class RigidMotionFamily : public ModelFamily {
   double huber_px = 2.0;           // refit kernel
   int refine_iterations = 5;
   double min_triangle_area = 1e-4; // m^2
-  double rigidity_tolerance = 0.1; // side length change tolerated: abs 0.1 * (1 + length) m
+  double rigidity_tolerance = 0.05; // side length change tolerated: this + 3 sigma_z (metres)
 
  private:
   StereoRig rig_;

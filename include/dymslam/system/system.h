@@ -36,6 +36,9 @@ struct SystemParams {
   // dev sequences the tracker's own per-frame fusion of every observation is already
   // more accurate than the keyframe-only BA (see README "Status").
   bool map_feedback = false;
+  // System.mapping_min_frames: a tracking keyframe goes to local mapping only when at
+  // least this many frames passed since the last mapped one (bounds the BA's CPU share).
+  int mapping_min_frames = 5;
   std::size_t queue_capacity = 4;  // items per edge in threaded mode
   // Reads the "System.*" keys and each module's keys; reports every bad value.
   Status load(const cv::FileNode& root);

@@ -1,13 +1,13 @@
 #!/bin/bash
 # Figures: dymslam_live vs the fake ZED serving a sequence (default dev_corridor) as 1344x376 YUYV at 30 fps.
 set -u
-B=${B:-/work/main/build}  # build dir with dymslam_live, dymslam_offline, dymslam_eval, lib/libfake_v4l2.so
-SEQ=${SEQ:-/work/shared/data/dev_corridor}
+B=${B:-$(cd "$(dirname "$0")/.." && pwd)/build}  # build dir with dymslam_live, dymslam_offline, dymslam_eval, lib/libfake_v4l2.so
+SEQ=${SEQ:-$(cd "$(dirname "$0")/.." && pwd)/../shared/data/dev_corridor}
 O=${O:-/tmp/live_fig}
 N=$(ls $SEQ/image_2 | wc -l)
 rm -rf $O; mkdir -p $O
 export LD_PRELOAD=$B/lib/libfake_v4l2.so FAKE_V4L2_DEVICE=/dev/video42 FAKE_V4L2_SEQUENCE=$SEQ
-$B/bin/dymslam_live --device /dev/video42 --resolution vga --fps 30 --calib $SEQ/calib.txt --output $O/live --frames $N 2> $O/live.log
+$B/bin/dymslam_live --device /dev/video42 --resolution vga --fps 30 --calib $SEQ/calib.txt --output $O/live --frames $N ${CONFIG:+--config $CONFIG} 2> $O/live.log
 echo "live rc=$?"; unset LD_PRELOAD
 tail -6 $O/live.log
 $B/bin/dymslam_offline --sequence $SEQ --output $O/off --sequential -q 2> $O/off.log; echo "offline rc=$?"

@@ -1,0 +1,30 @@
+// Synthetic keyframes for the map tests.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "dymslam/core/stereo_rig.h"
+
+namespace dymslam::test {
+
+inline StereoRig smallRig() {
+  StereoRig rig;
+  rig.width = 160;
+  rig.height = 120;
+  rig.fx = rig.fy = 120;
+  rig.cx = 79.5;
+  rig.cy = 59.5;
+  rig.baseline = 0.12;
+  return rig;
+}
+
+inline cv::Mat constDepth(const StereoRig& rig, float z) { return cv::Mat(rig.height, rig.width, CV_32F, cv::Scalar(z)); }
+
+inline cv::Mat colourImage(const StereoRig& rig) {
+  cv::Mat bgr(rig.height, rig.width, CV_8UC3);
+  for (int y = 0; y < rig.height; ++y)
+    for (int x = 0; x < rig.width; ++x) bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(x % 256, y % 256, 100);
+  return bgr;
+}
+
+}  // namespace dymslam::test
