@@ -7,6 +7,7 @@
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
 
 #include "dev_measure.h"
 #include "dymslam/dense/scene_export.h"
@@ -15,23 +16,40 @@ using namespace dymslam;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s <sequence_dir> [--every N] [--frames N] [--out DIR]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s <sequence_dir> [--every N] [--frames N] [--out DIR] [--set name=value]...\n", argv[0]);
     return 2;
   }
   cv::setNumThreads(1);
   test::DevOptions opts;
-  std::string out_dir;
+  std::string out_dir, overrides = "%YAML:1.0\n";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--every") opts.keyframe_every = std::atoi(argv[i + 1]);
     else if (a == "--frames") opts.max_frames = std::atoi(argv[i + 1]);
     else if (a == "--out") out_dir = argv[i + 1];
+    else if (a == "--set") {  // --set name=value  (a Dense.<name> settings key)
+      std::string kv = argv[i + 1];
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "--set needs name=value\n");
+        return 2;
+      }
+      overrides += "Dense." + kv.substr(0, eq) + ": " + kv.substr(eq + 1) + "\n";
+    }
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
     }
   }
   DenseParams params;
+  {
+    cv::FileStorage fs(overrides, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    const Status s = params.load(fs.root());
+    if (!s.ok()) {
+      std::fprintf(stderr, "%s\n", s.message().c_str());
+      return 2;
+    }
+  }
   test::DevMeasurement m;
   std::string err;
   if (!test::measureDevSequence(argv[1], params, opts, &m, &err)) {

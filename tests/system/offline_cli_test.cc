@@ -133,3 +133,33 @@ TEST(OfflineCliTest, CtrlCEndsCleanlyWithOutputsSaved) {
 }
 
 }  // namespace
+
+namespace {
+
+// End to end: the offline program in sequential mode over a whole dev sequence, scored
+// by dymslam_eval. Thresholds are the tracking issue's targets (half of libviso2's
+// errors on dev_corridor: ATE <= 0.2 % of the path, rotation RMSE <= 0.45 deg; ATE <= 1 cm
+// on dev_turntable, where big textured objects move in front of a nearly still camera).
+void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_deg) {
+  const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/" + name;
+  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  const std::string out = tmp("e2e_" + name);
+  std::filesystem::remove_all(out);
+  const Proc p = run("--sequence " + seq + " --output " + out + " --sequential -q");
+  ASSERT_EQ(p.code, 0) << p.out;
+  const std::string eval = std::string(DYMSLAM_BIN_DIR) + "/dymslam_eval " + seq + " " + out +
+                           " --json " + out + "/eval.json > /dev/null 2>&1";
+  ASSERT_EQ(std::system(eval.c_str()), 0);
+  std::ifstream js(out + "/eval.json");
+  const auto j = nlohmann::json::parse(js);
+  const double ate = j["camera"]["ate_rmse_m"].get<double>();
+  const double rot = j["camera"]["rot_rmse_deg"].get<double>();
+  EXPECT_LE(ate, max_ate_m) << name;
+  EXPECT_LE(rot, max_rot_deg) << name;
+  std::printf("%s: ATE %.2f cm, rotation RMSE %.3f deg\n", name.c_str(), ate * 100, rot);
+}
+
+TEST(OfflineEndToEnd, DevCorridorAccuracy) { expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45); }
+TEST(OfflineEndToEnd, DevTurntableAccuracy) { expectAccuracy("dev_turntable", 0.01, 0.45); }
+
+}  // namespace

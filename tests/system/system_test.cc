@@ -20,6 +20,7 @@ const std::string kSeq = std::string(DYMSLAM_SOURCE_DIR) + "/Examples/data/corri
 struct RunResult {
   std::string tum, kitti;
   RunSummary summary;
+  std::uint64_t keyframes_mapped = 0;
 };
 
 RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
@@ -55,6 +56,7 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
     }
     EXPECT_TRUE(system.finish());
     r.summary = system.summary();
+    r.keyframes_mapped = system.keyframesMapped();
   }
   writer->reset();
   r.tum = readFile(out + "/camera_tum.txt").value();
@@ -72,6 +74,9 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   EXPECT_EQ(a.tum, b.tum);
   EXPECT_EQ(a.kitti, b.kitti);
   EXPECT_EQ(a.summary.frames_processed, 25u);
+  // Local mapping ran (keyframes at least System.mapping_min_frames = 5 frames apart).
+  EXPECT_GE(a.keyframes_mapped, 3u);
+  EXPECT_LE(a.keyframes_mapped, 5u);
   auto poses = parseKittiPoses(a.kitti, "kitti");
   ASSERT_TRUE(poses.ok());
   EXPECT_EQ(poses->size(), 25u);
@@ -110,12 +115,20 @@ TEST(SystemTest, StopMidRunKeepsWhatWasWritten) {
   }
 }
 
-TEST(SystemParamsTest, BadYamlValuesAreReported) {
+TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
   const std::string path = tmp("params.yaml");
-  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.queue_capacity: 0\n"));
+  ASSERT_TRUE(writeFileAtomic(path,
+                              "%YAML:1.0\nSystem.queue_capacity: 0\nSystem.local_mapping: 2\n"
+                              "System.mapping_min_frames: 0\n"));
   auto p = loadSystemParams(path);
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.message().find("System.queue_capacity"), std::string::npos);
+  for (const char* key : {"System.queue_capacity", "System.local_mapping", "System.mapping_min_frames"})
+    EXPECT_NE(p.message().find(key), std::string::npos) << key << ": " << p.message();
+  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.local_mapping: 0\nSystem.map_feedback: 1\n"));
+  auto q = loadSystemParams(path);
+  ASSERT_TRUE(q.ok()) << q.message();
+  EXPECT_FALSE(q->local_mapping);
+  EXPECT_TRUE(q->map_feedback);
   EXPECT_FALSE(loadSystemParams(tmp("missing.yaml")).ok());
   EXPECT_TRUE(loadSystemParams("").ok());
 }
