@@ -1,6 +1,7 @@
 add_library(dymslam_core
   atomic_file.cc
   logging.cc
+  param_reader.cc
   pose.cc
   profiler.cc
   stereo_rig.cc

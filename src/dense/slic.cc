@@ -111,6 +111,13 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
   std::vector<Acc> acc(K);
   const int R = static_cast<int>(std::ceil(S));
   const int iters = params_.slic_iterations;
+  // Local restrict pointers: the compiler keeps them in registers (no reload of the members).
+  const float* __restrict Lp = L_.data();
+  const float* __restrict Ap = A_.data();
+  const float* __restrict Bp = B_.data();
+  const float* __restrict Ip = inv_.data();
+  float* __restrict Dp = dist_.data();
+  int* __restrict Kp = label_.data();
   for (int it = 0; it <= iters; ++it) {
     const bool final_pass = it == iters;
     const int st = final_pass ? 1 : params_.slic_subsample;
@@ -127,18 +134,28 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
         const float dy = y - c.y;
         const float dyy = dy * dy * ws;
         const int row = y * W;
+        if (st == 1) {
+          for (int x = x0; x <= x1; ++x) {
+            const int i = row + x;
+            const float dL = Lp[i] - c.L, da = Ap[i] - c.a, db = Bp[i] - c.b;
+            const float dx = x - c.x;
+            const float di = (cd && Ip[i] > 0) ? Ip[i] - c.inv : 0.f;
+            const float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy + di * di * wd;
+            const bool better = d < Dp[i];
+            Dp[i] = better ? d : Dp[i];
+            Kp[i] = better ? k : Kp[i];
+          }
+          continue;
+        }
         for (int x = x0; x <= x1; x += st) {
           const int i = row + x;
-          const float dL = L_[i] - c.L, da = A_[i] - c.a, db = B_[i] - c.b;
+          const float dL = Lp[i] - c.L, da = Ap[i] - c.a, db = Bp[i] - c.b;
           const float dx = x - c.x;
-          float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy;
-          if (cd && inv_[i] > 0) {
-            const float di = inv_[i] - c.inv;
-            d += di * di * wd;
-          }
-          if (d < dist_[i]) {
-            dist_[i] = d;
-            label_[i] = k;
+          const float di = (cd && Ip[i] > 0) ? Ip[i] - c.inv : 0.f;
+          const float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy + di * di * wd;
+          if (d < Dp[i]) {
+            Dp[i] = d;
+            Kp[i] = k;
           }
         }
       }

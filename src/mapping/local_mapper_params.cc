@@ -4,56 +4,15 @@
 #include <string>
 #include <vector>
 
+#include "dymslam/core/param_reader.h"
+
 namespace dymslam {
 namespace {
-
 constexpr const char* kPrefix = "LocalMapping.";
-
-class Reader {
- public:
-  explicit Reader(const cv::FileNode& root) : root_(root) {}
-
-  void readInt(const char* name, int* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt()) return bad(name, "must be an integer");
-    *v = static_cast<int>(n);
-  }
-  void readDouble(const char* name, double* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
-    *v = static_cast<double>(n);
-  }
-  void readBool(const char* name, bool* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) return bad(name, "must be 0 or 1");
-    *v = static_cast<int>(n) != 0;
-  }
-  const std::vector<std::string>& errors() const { return errors_; }
-
- private:
-  cv::FileNode node(const char* name) const {
-    if (root_.empty() || !root_.isMap()) return cv::FileNode();
-    return root_[std::string(kPrefix) + name];
-  }
-  void bad(const char* name, const char* what) { errors_.push_back(std::string(kPrefix) + name + " " + what); }
-
-  cv::FileNode root_;
-  std::vector<std::string> errors_;
-};
-
-std::string join(const std::string& head, const std::vector<std::string>& e) {
-  std::string m = head;
-  for (std::size_t i = 0; i < e.size(); ++i) m += (i ? "; " : "") + e[i];
-  return m;
-}
-
 }  // namespace
 
 Status LocalMapperParams::load(const cv::FileNode& node) {
-  Reader r(node);
+  ParamReader r(node, "LocalMapping.");
   r.readDouble("min_depth", &min_depth);
   r.readDouble("max_depth", &max_depth);
   r.readDouble("octave_scale", &octave_scale);
@@ -71,7 +30,7 @@ Status LocalMapperParams::load(const cv::FileNode& node) {
   r.readDouble("ba_time_budget_ms", &ba_time_budget_ms);
   r.readInt("ba_threads", &ba_threads);
   r.readBool("ba_dense_schur", &ba_dense_schur);
-  if (!r.errors().empty()) return Error{join("bad local mapping settings: ", r.errors())};
+  if (!r.errors().empty()) return Error{joinMessages("bad local mapping settings: ", r.errors())};
   return check();
 }
 
@@ -96,7 +55,7 @@ Status LocalMapperParams::check() const {
   need(fin(ba_time_budget_ms) && ba_time_budget_ms >= 0, "ba_time_budget_ms must be >= 0 (0: no limit)");
   need(ba_threads >= 1 && ba_threads <= 64, "ba_threads must be in [1, 64]");
   if (e.empty()) return Status::Ok();
-  return Error{join("bad local mapping settings: ", e)};
+  return Error{joinMessages("bad local mapping settings: ", e)};
 }
 
 BaParams LocalMapperParams::baParams() const {

@@ -8,6 +8,41 @@
 
 namespace dymslam {
 
+// Connected components of the points (candidate indices) in the image: linked when
+// their left pixels are within radius_px and their disparities agree.
+std::vector<std::vector<int>> MotionSegmenter::splitSpatially(const std::vector<int>& pts,
+                                                              const std::vector<Eigen::Vector3d>& obs) const {
+  const int n = static_cast<int>(pts.size());
+  std::vector<int> comp(n, -1);
+  std::vector<std::vector<int>> out;
+  const double r2 = params_.split_radius_px * params_.split_radius_px;
+  for (int s = 0; s < n; ++s) {
+    if (comp[s] >= 0) continue;
+    const int id = static_cast<int>(out.size());
+    out.emplace_back();
+    std::vector<int> stack = {s};
+    comp[s] = id;
+    while (!stack.empty()) {
+      const int a = stack.back();
+      stack.pop_back();
+      out[id].push_back(pts[a]);
+      const Eigen::Vector3d& oa = obs[pts[a]];
+      for (int b = 0; b < n; ++b) {
+        if (comp[b] >= 0) continue;
+        const Eigen::Vector3d& ob = obs[pts[b]];
+        const double du = oa.x() - ob.x(), dv = oa.y() - ob.y();
+        const double da = oa.x() - oa.z(), db = ob.x() - ob.z();
+        if (du * du + dv * dv <= r2 && std::abs(da - db) <= 1.0 + params_.split_disparity_ratio * std::max(da, db)) {
+          comp[b] = id;
+          stack.push_back(b);
+        }
+      }
+    }
+    std::sort(out[id].begin(), out[id].end());
+  }
+  return out;
+}
+
 MotionSegmenter::MotionSegmenter(SegmentationParams params) : params_(std::move(params)) {}
 
 void MotionSegmenter::reset() { has_prev_ = false; }
@@ -107,13 +142,18 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
         keep = std::move(moving);
       }
       if (static_cast<int>(keep.size()) < params_.min_cluster_features) continue;
-      MotionCluster c;
-      ModelParams m;
-      c.T_cur_prev = paramsToMotion(fam.fit(keep, &m) ? m : mm.models[k]);
-      c.label = static_cast<int>(clusters.size());
-      c.features = std::move(keep);
-      group[k] = c.label;
-      clusters.push_back(std::move(c));
+      // A rigid motion can explain two small distant patches that move differently:
+      // a moving cluster is split into its spatially connected parts.
+      for (std::vector<int>& part : splitSpatially(keep, obs)) {
+        if (static_cast<int>(part.size()) < params_.min_cluster_features) continue;
+        MotionCluster c;
+        ModelParams m;
+        c.T_cur_prev = paramsToMotion(fam.fit(part, &m) ? m : mm.models[k]);
+        c.label = static_cast<int>(clusters.size());
+        c.features = std::move(part);
+        group[k] = c.label;
+        clusters.push_back(std::move(c));
+      }
     }
     // Candidate indices -> feature indices; RMS per cluster.
     for (MotionCluster& c : clusters) {

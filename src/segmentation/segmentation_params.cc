@@ -81,6 +81,8 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("min_cluster_features", &min_cluster_features);
   r.readDouble("merge_inlier_ratio", &merge_inlier_ratio);
   r.readDouble("static_merge_ratio", &static_merge_ratio);
+  r.readDouble("split_radius_px", &split_radius_px);
+  r.readDouble("split_disparity_ratio", &split_disparity_ratio);
   r.readUint("seed", &seed);
   r.readInt("window_keyframes", &window_keyframes);
   r.readDouble("vote_decay", &vote_decay);
@@ -113,6 +115,8 @@ Status SegmentationParams::check() const {
        "Segmentation.merge_inlier_ratio must be in (0, 1]");
   need(fin(static_merge_ratio) && static_merge_ratio > 0 && static_merge_ratio <= 1.0001,
        "Segmentation.static_merge_ratio must be in (0, 1]");
+  need(fin(split_radius_px) && split_radius_px > 0, "Segmentation.split_radius_px must be > 0");
+  need(fin(split_disparity_ratio) && split_disparity_ratio >= 0, "Segmentation.split_disparity_ratio must be >= 0");
   need(window_keyframes >= 0 && window_keyframes <= 50, "Segmentation.window_keyframes must be in [0, 50]");
   need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
   need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");

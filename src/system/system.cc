@@ -6,6 +6,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "dymslam/core/logging.h"
+#include "dymslam/core/param_reader.h"
 #include "dymslam/pipeline/pipeline_module.h"
 #include "dymslam/mapping/atlas.h"
 #include "dymslam/mapping/local_mapper.h"
@@ -14,41 +15,26 @@
 namespace dymslam {
 
 Status SystemParams::load(const cv::FileNode& root) {
-  std::string errors;
-  const cv::FileNode cap = root["System.queue_capacity"];
-  if (!cap.empty()) {
-    if (!cap.isInt() || static_cast<int>(cap) < 1)
-      errors += "System.queue_capacity must be an integer >= 1; ";
-    else
-      queue_capacity = static_cast<std::size_t>(static_cast<int>(cap));
-  }
-  auto readFlag = [&](const char* key, bool* value) {
-    const cv::FileNode n = root[key];
-    if (n.empty()) return;
-    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1))
-      errors += std::string(key) + " must be 0 or 1; ";
-    else
-      *value = static_cast<int>(n) == 1;
-  };
-  readFlag("System.local_mapping", &local_mapping);
-  readFlag("System.map_feedback", &map_feedback);
-  const cv::FileNode mf = root["System.mapping_min_frames"];
-  if (!mf.empty()) {
-    if (!mf.isInt() || static_cast<int>(mf) < 1)
-      errors += "System.mapping_min_frames must be an integer >= 1; ";
-    else
-      mapping_min_frames = static_cast<int>(mf);
-  }
-  Status t = tracker.load(root);
-  if (!t) errors += t.message() + "; ";
-  Status m = mapping.load(root);
-  if (!m) errors += m.message() + "; ";
-  if (!errors.empty()) return Error{errors};
+  std::vector<std::string> errors;
+  ParamReader r(root, "System.");
+  int capacity = static_cast<int>(queue_capacity);
+  r.readInt("queue_capacity", &capacity);
+  if (capacity < 1) r.fail("queue_capacity", "must be >= 1");
+  else queue_capacity = static_cast<std::size_t>(capacity);
+  r.readBool("local_mapping", &local_mapping);
+  r.readBool("map_feedback", &map_feedback);
+  r.readInt("mapping_min_frames", &mapping_min_frames);
+  if (mapping_min_frames < 1) r.fail("mapping_min_frames", "must be >= 1");
+  errors = r.errors();
+  for (Status s : {tracker.load(root), mapping.load(root)})
+    if (!s) errors.push_back(s.message());
+  if (!errors.empty()) return Error{joinMessages("", errors)};
   return check();
 }
 
 Status SystemParams::check() const {
   if (queue_capacity < 1) return Error{"System.queue_capacity must be >= 1"};
+  if (mapping_min_frames < 1) return Error{"System.mapping_min_frames must be >= 1"};
   Status t = tracker.check();
   if (!t) return t;
   return mapping.check();

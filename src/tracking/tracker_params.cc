@@ -5,73 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "dymslam/core/param_reader.h"
+
 namespace dymslam {
-namespace {
-
-class Reader {
- public:
-  explicit Reader(const cv::FileNode& root) : root_(root) {}
-
-  void readInt(const char* name, int* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt()) {
-      bad(name, "must be an integer");
-      return;
-    }
-    *v = static_cast<int>(n);
-  }
-  void readUint(const char* name, std::uint32_t* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt() || static_cast<int>(n) < 0) {
-      bad(name, "must be a non-negative integer");
-      return;
-    }
-    *v = static_cast<std::uint32_t>(static_cast<int>(n));
-  }
-  void readDouble(const char* name, double* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isReal() && !n.isInt()) {
-      bad(name, "must be a number");
-      return;
-    }
-    *v = static_cast<double>(n);
-  }
-  void readBool(const char* name, bool* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) {
-      bad(name, "must be 0 or 1");
-      return;
-    }
-    *v = static_cast<int>(n) != 0;
-  }
-  const std::vector<std::string>& errors() const { return errors_; }
-
- private:
-  cv::FileNode node(const char* name) const {
-    if (root_.empty() || !root_.isMap()) return cv::FileNode();
-    return root_[std::string("Tracker.") + name];
-  }
-  void bad(const char* name, const char* what) { errors_.push_back(std::string("Tracker.") + name + " " + what); }
-
-  cv::FileNode root_;
-  std::vector<std::string> errors_;
-};
-
-std::string joinErrors(const std::string& head, const std::vector<std::string>& errors) {
-  std::ostringstream ss;
-  ss << head;
-  for (std::size_t i = 0; i < errors.size(); ++i) ss << (i ? "; " : "") << errors[i];
-  return ss.str();
-}
-
-}  // namespace
 
 Status TrackerParams::load(const cv::FileNode& node) {
-  Reader r(node);
+  ParamReader r(node, "Tracker.");
   r.readInt("n_features", &n_features);
   r.readInt("grid_cols", &grid_cols);
   r.readInt("grid_rows", &grid_rows);
@@ -105,7 +44,7 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readDouble("kf_min_tracked_ratio", &kf_min_tracked_ratio);
   r.readInt("kf_max_frames", &kf_max_frames);
   r.readInt("kf_min_points", &kf_min_points);
-  if (!r.errors().empty()) return Error{joinErrors("bad tracker settings: ", r.errors())};
+  if (!r.errors().empty()) return Error{joinMessages("bad tracker settings: ", r.errors())};
   Status s = check();
   return s;
 }
@@ -149,7 +88,7 @@ Status TrackerParams::check() const {
        "Tracker.kf_min_tracked_ratio must be in [0, 1]");
   need(kf_max_frames >= 1, "Tracker.kf_max_frames must be >= 1");
   need(kf_min_points >= 0, "Tracker.kf_min_points must be >= 0");
-  if (!e.empty()) return Error{joinErrors("bad tracker settings: ", e)};
+  if (!e.empty()) return Error{joinMessages("bad tracker settings: ", e)};
   return Status::Ok();
 }
 

@@ -46,6 +46,8 @@ class MotionSegmenter {
   const SegmentationParams& params() const { return params_; }
 
  private:
+  std::vector<std::vector<int>> splitSpatially(const std::vector<int>& pts, const std::vector<Eigen::Vector3d>& obs) const;
+
   SegmentationParams params_;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;

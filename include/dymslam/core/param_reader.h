@@ -1,0 +1,46 @@
+// Reads one module's parameters from a settings file (OpenCV FileStorage YAML,
+// ORB-SLAM style flat keys such as "Tracker.n_features"). A missing key keeps
+// the default already in the struct; a key of the wrong type is recorded, and
+// status() reports every bad key at once.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "dymslam/core/result.h"
+
+namespace dymslam {
+
+class ParamReader {
+ public:
+  // prefix: e.g. "Tracker." (keys are read as prefix + name).
+  ParamReader(const cv::FileNode& root, std::string prefix) : root_(root), prefix_(std::move(prefix)) {}
+
+  void readInt(const char* name, int* v);
+  void readUint(const char* name, std::uint32_t* v);  // non-negative integer
+  void readDouble(const char* name, double* v);       // integer or real
+  void readBool(const char* name, bool* v);           // 0 or 1
+  void readString(const char* name, std::string* v);
+
+  // Records a failed range/consistency check of an already read value.
+  void fail(const std::string& name, const std::string& what) { errors_.push_back(prefix_ + name + " " + what); }
+
+  const std::vector<std::string>& errors() const { return errors_; }
+  // Ok, or one error listing every bad key ("; "-separated).
+  Status status() const;
+
+ private:
+  cv::FileNode node(const char* name) const;
+
+  cv::FileNode root_;
+  std::string prefix_;
+  std::vector<std::string> errors_;
+};
+
+// Joins messages with "; " after `head` (empty list: empty string).
+std::string joinMessages(const std::string& head, const std::vector<std::string>& messages);
+
+}  // namespace dymslam

@@ -1,0 +1,45 @@
+#include "dymslam/core/param_reader.h"
+
+#include <gtest/gtest.h>
+
+namespace dymslam {
+
+TEST(ParamReaderTest, ReadsPresentKeysKeepsDefaultsAndReportsEveryBadKey) {
+  cv::FileStorage fs(
+      "%YAML:1.0\nM.a: 3\nM.b: 2.5\nM.c: 1\nM.s: hello\nM.bad_int: 1.5\nM.bad_bool: 2\nM.neg: -1\n",
+      cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  ParamReader r(fs.root(), "M.");
+  int a = 0, missing = 7, bad_int = 0;
+  double b = 0;
+  bool c = false, bad_bool = false;
+  std::string s;
+  std::uint32_t neg = 5;
+  r.readInt("a", &a);
+  r.readInt("missing", &missing);
+  r.readDouble("b", &b);
+  r.readBool("c", &c);
+  r.readString("s", &s);
+  r.readInt("bad_int", &bad_int);
+  r.readBool("bad_bool", &bad_bool);
+  r.readUint("neg", &neg);
+  EXPECT_EQ(a, 3);
+  EXPECT_EQ(missing, 7);
+  EXPECT_DOUBLE_EQ(b, 2.5);
+  EXPECT_TRUE(c);
+  EXPECT_EQ(s, "hello");
+  EXPECT_EQ(neg, 5u);
+  ASSERT_EQ(r.errors().size(), 3u);
+  const Status st = r.status();
+  ASSERT_FALSE(st.ok());
+  for (const char* k : {"M.bad_int", "M.bad_bool", "M.neg"}) EXPECT_NE(st.message().find(k), std::string::npos) << k;
+}
+
+TEST(ParamReaderTest, EmptyRootReadsNothing) {
+  ParamReader r(cv::FileNode(), "M.");
+  int a = 4;
+  r.readInt("a", &a);
+  EXPECT_EQ(a, 4);
+  EXPECT_TRUE(r.status().ok());
+}
+
+}  // namespace dymslam
