@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "dymslam/segmentation/rigid_motion.h"
@@ -41,6 +43,36 @@ std::vector<std::vector<int>> MotionSegmenter::splitSpatially(const std::vector<
     std::sort(out[id].begin(), out[id].end());
   }
   return out;
+}
+
+// The motion of a part of a cluster: the better (median residual) of a fresh fit and
+// the cluster's motion refined on the part.
+SE3 MotionSegmenter::refitPart(const RigidMotionFamily& fam, const StereoRig& rig, const std::vector<int>& part,
+                               const ModelParams& cluster_model, const std::vector<Eigen::Vector3d>& p_prev,
+                               const std::vector<Eigen::Vector3d>& obs) const {
+  std::vector<ModelParams> cands;
+  ModelParams m;
+  if (fam.fit(part, &m)) cands.push_back(m);
+  SE3 T = paramsToMotion(cluster_model);
+  std::vector<Eigen::Vector3d> src, o;
+  for (int j : part) {
+    src.push_back(p_prev[j]);
+    o.push_back(obs[j]);
+  }
+  refineStereoMotion(rig, src, o, std::max(1.0, 0.7 * params_.inlier_threshold_px), 6, &T);
+  cands.push_back(motionToParams(T));
+  SE3 best = T;
+  double best_med = std::numeric_limits<double>::infinity();
+  std::vector<double> r(part.size());
+  for (const ModelParams& c : cands) {
+    fam.residuals(c, part, r.data());
+    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+    if (r[r.size() / 2] < best_med) {
+      best_med = r[r.size() / 2];
+      best = paramsToMotion(c);
+    }
+  }
+  return best;
 }
 
 MotionSegmenter::MotionSegmenter(SegmentationParams params) : params_(std::move(params)) {}
@@ -147,12 +179,34 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
       for (std::vector<int>& part : splitSpatially(keep, obs)) {
         if (static_cast<int>(part.size()) < params_.min_cluster_features) continue;
         MotionCluster c;
-        ModelParams m;
-        c.T_cur_prev = paramsToMotion(fam.fit(part, &m) ? m : mm.models[k]);
+        c.T_cur_prev = refitPart(fam, rig, part, mm.models[k], p_prev, obs);
         c.label = static_cast<int>(clusters.size());
         c.features = std::move(part);
         group[k] = c.label;
         clusters.push_back(std::move(c));
+      }
+    }
+    // Unexplained points next to a moving cluster that fit its motion join it.
+    std::vector<char> taken(idx.size(), 0);
+    for (const MotionCluster& c : clusters)
+      for (int j : c.features) taken[j] = 1;
+    for (std::size_t c = 1; c < clusters.size(); ++c) {
+      MotionCluster& mc = clusters[c];
+      const ModelParams m = motionToParams(mc.T_cur_prev);
+      const std::size_t n0 = mc.features.size();
+      for (std::size_t j = 0; j < idx.size(); ++j) {
+        if (taken[j]) continue;
+        double rj;
+        fam.residuals(m, {static_cast<int>(j)}, &rj);
+        if (rj > thr) continue;
+        for (std::size_t t = 0; t < n0; ++t) {
+          const Eigen::Vector3d d = obs[mc.features[t]] - obs[j];
+          if (d.head<2>().squaredNorm() <= params_.split_radius_px * params_.split_radius_px) {
+            mc.features.push_back(static_cast<int>(j));
+            taken[j] = 1;
+            break;
+          }
+        }
       }
     }
     // Candidate indices -> feature indices; RMS per cluster.

@@ -46,7 +46,7 @@ struct DenseParams {
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)
   int carve_min_votes = 2;               // and at least this many such keyframes (and >= supports)
-  int map_min_support = 2;               // exported points: seen consistently in at least this many keyframes
+  int map_min_support = 3;               // exported points: seen consistently in at least this many keyframes
 
   // --- object models (PCL voxel grid + statistical outlier removal) ---
   double object_voxel_size = 0.01;       // metres

@@ -10,6 +10,7 @@
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
+#include "dymslam/segmentation/rigid_motion.h"
 #include "dymslam/segmentation/segmentation_params.h"
 #include "dymslam/tracking/types.h"
 
@@ -46,6 +47,9 @@ class MotionSegmenter {
   const SegmentationParams& params() const { return params_; }
 
  private:
+  SE3 refitPart(const RigidMotionFamily& fam, const StereoRig& rig, const std::vector<int>& part,
+                const ModelParams& cluster_model, const std::vector<Eigen::Vector3d>& p_prev,
+                const std::vector<Eigen::Vector3d>& obs) const;
   std::vector<std::vector<int>> splitSpatially(const std::vector<int>& pts, const std::vector<Eigen::Vector3d>& obs) const;
 
   SegmentationParams params_;
