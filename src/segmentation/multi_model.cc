@@ -404,6 +404,20 @@ class Engine {
     }
   }
 
+  // Mean residual of the points under a model, residuals capped at the inlier threshold.
+  double meanResidual(const ModelParams& model, const std::vector<int>& pts) const {
+    if (pts.empty()) return 0;
+    std::vector<double> r(pts.size());
+    f_.residuals(model, pts, r.data());
+    double s = 0;
+    for (double v : r) s += std::min(v, p_.inlier_threshold);
+    return s / pts.size();
+  }
+  double separateMean(const ModelParams& ma, const std::vector<int>& a, const ModelParams& mb, const std::vector<int>& b) const {
+    const double n = static_cast<double>(a.size() + b.size());
+    return n > 0 ? (meanResidual(ma, a) * a.size() + meanResidual(mb, b) * b.size()) / n : 0;
+  }
+
   void mergeClusters(std::vector<ModelParams>* models, std::vector<std::vector<int>>* groups) {
     bool merged = true;
     while (merged && models->size() > 1) {
@@ -424,7 +438,8 @@ class Engine {
             h = h2;
             in = std::move(in2);
           }
-          if (in.size() >= p_.merge_inlier_ratio * uni.size()) {
+          if (in.size() >= p_.merge_inlier_ratio * uni.size() &&
+              meanResidual(h, uni) <= p_.merge_residual_growth * separateMean((*models)[a], (*groups)[a], (*models)[b], (*groups)[b]) + 1e-12) {
             (*models)[a] = h;
             models->erase(models->begin() + b);
             *groups = assign(*models, sub_);

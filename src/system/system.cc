@@ -2,112 +2,154 @@
 
 #include <atomic>
 #include <optional>
+#include <set>
+#include <stdexcept>
 
-#include <opencv2/core/persistence.hpp>
-
+#include "dense_stage.h"
 #include "dymslam/core/logging.h"
-#include "dymslam/core/param_reader.h"
-#include "dymslam/pipeline/pipeline_module.h"
 #include "dymslam/mapping/atlas.h"
 #include "dymslam/mapping/local_mapper.h"
+#include "dymslam/pipeline/pipeline_module.h"
+#include "dymslam/segmentation/motion_segmenter.h"
+#include "dymslam/segmentation/object_tracker.h"
 #include "dymslam/tracking/tracker.h"
+#include "messages.h"
 
 namespace dymslam {
 
-Status SystemParams::load(const cv::FileNode& root) {
-  std::vector<std::string> errors;
-  ParamReader r(root, "System.");
-  int capacity = static_cast<int>(queue_capacity);
-  r.readInt("queue_capacity", &capacity);
-  if (capacity < 1) r.fail("queue_capacity", "must be >= 1");
-  else queue_capacity = static_cast<std::size_t>(capacity);
-  r.readBool("local_mapping", &local_mapping);
-  r.readBool("map_feedback", &map_feedback);
-  r.readInt("mapping_min_frames", &mapping_min_frames);
-  if (mapping_min_frames < 1) r.fail("mapping_min_frames", "must be >= 1");
-  errors = r.errors();
-  for (Status s : {tracker.load(root), mapping.load(root)})
-    if (!s) errors.push_back(s.message());
-  if (!errors.empty()) return Error{joinMessages("", errors)};
-  return check();
-}
-
-Status SystemParams::check() const {
-  if (queue_capacity < 1) return Error{"System.queue_capacity must be >= 1"};
-  if (mapping_min_frames < 1) return Error{"System.mapping_min_frames must be >= 1"};
-  Status t = tracker.check();
-  if (!t) return t;
-  return mapping.check();
-}
-
-Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
-  SystemParams p;
-  if (yaml_path.empty()) return p;
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(yaml_path, cv::FileStorage::READ))
-      return Error{"cannot open settings file '" + yaml_path + "'"};
-  } catch (const cv::Exception& e) {
-    return Error{"settings file '" + yaml_path + "' is not valid YAML: " + e.what()};
-  }
-  Status s = p.load(fs.root());
-  if (!s) return Error{"settings file '" + yaml_path + "': " + s.message()};
-  return p;
-}
-
 namespace {
-
-// The tracking stage's output message.
-struct TrackingOutput {
-  std::uint64_t index = 0;
-  double timestamp = 0;
-  bool skipped = false;
-  std::shared_ptr<const TrackedFrame> frame;  // null when skipped
-};
-
 using KeyframeMsg = std::shared_ptr<const TrackedFrame>;
 using MapUpdateMsg = std::shared_ptr<const MapUpdate>;
-
+using LabelsMsg = std::shared_ptr<const std::map<long, int>>;
+template <class T>
+using Queue = SpscQueue<T>;
 }  // namespace
 
 struct System::Impl {
-  Impl(const StereoRig& rig, SystemParams p, SystemOptions o, RunWriter* w, Profiler* prof)
-      : params(std::move(p)),
+  Impl(const StereoRig& r, SystemParams p, SystemOptions o, RunWriter* w, Profiler* prof)
+      : rig(r),
+        params(std::move(p)),
         options(o),
         writer(w),
         profiler(prof),
         tracker(rig, params.tracker, prof),
-        mapper(&atlas, rig, params.mapping, prof) {
+        mapper(&atlas, rig, params.mapping, prof),
+        segmenter(params.segmenter),
+        objects(params.segmenter) {
     const std::size_t cap = options.sequential ? 2 : params.queue_capacity;
-    input = std::make_shared<SpscQueue<InputFrame>>(cap, options.input_policy, "input");
-    tracked = std::make_shared<SpscQueue<TrackingOutput>>(cap, QueuePolicy::kBlock, "tracked");
-    tracking = std::make_unique<PipelineModule<InputFrame, TrackingOutput>>(
+    const StopToken token = StopToken::followingSignals();
+    input = std::make_shared<Queue<InputFrame>>(cap, options.input_policy, "input");
+    tracked = std::make_shared<Queue<FrameMsg>>(cap, QueuePolicy::kBlock, "tracked");
+    tracking = std::make_unique<PipelineModule<InputFrame, FrameMsg>>(
         "tracking", [this](InputFrame&& in) { return track(std::move(in)); }, input, profiler);
-    tracking->addOutput(tracked);
-    sink = std::make_unique<PipelineModule<TrackingOutput, int>>(
-        "output", [this](TrackingOutput&& t) { return write(std::move(t)); }, tracked, nullptr);
-    StopToken token = StopToken::followingSignals();
-    tracking->setStopToken(token);
-    sink->setStopToken(token);
-    modules = {tracking.get(), sink.get()};
-    if (params.local_mapping) {
-      keyframes = std::make_shared<SpscQueue<KeyframeMsg>>(cap, QueuePolicy::kBlock, "keyframes");
-      // Feedback edge: keep the newest update, so the tracking <-> mapping cycle never blocks.
-      map_updates = std::make_shared<SpscQueue<MapUpdateMsg>>(1, QueuePolicy::kKeepNewest, "map_updates");
-      tracking->addOutput<KeyframeMsg>(keyframes, [this](const TrackingOutput& t) -> std::optional<KeyframeMsg> {
-        if (!t.frame || !t.frame->is_keyframe) return std::nullopt;
-        if (last_mapped >= 0 && static_cast<long long>(t.index) - last_mapped < params.mapping_min_frames)
-          return std::nullopt;
-        last_mapped = static_cast<long long>(t.index);
-        new_keyframe.store(true, std::memory_order_release);  // cuts a running BA short
-        return t.frame;
+    modules.push_back(tracking.get());
+
+    // The stage whose output feeds the output sink, mapping and dense fusion.
+    PipelineModule<FrameMsg, FrameMsg>* last = nullptr;
+    if (params.segmentation) {
+      tracking->addOutput(tracked);
+      labels_feedback = std::make_shared<Queue<LabelsMsg>>(1, QueuePolicy::kKeepNewest, "labels");
+      segmentation = std::make_unique<PipelineModule<FrameMsg, FrameMsg>>(
+          "segmentation", [this](FrameMsg&& m) { return segment(std::move(m)); }, tracked, profiler);
+      segmentation->addOutput<LabelsMsg>(labels_feedback, [](const FrameMsg& m) -> std::optional<LabelsMsg> {
+        if (!m.objects) return std::nullopt;
+        return std::make_shared<const std::map<long, int>>(m.objects->track_labels);
       });
+      modules.push_back(segmentation.get());
+      last = segmentation.get();
+    }
+    auto feed_from = [&](auto queue) {
+      if (last)
+        last->addOutput(queue);
+      else
+        tracking->addOutput(queue);
+    };
+    if (params.local_mapping) {
+      keyframes = std::make_shared<Queue<KeyframeMsg>>(cap, QueuePolicy::kBlock, "keyframes");
+      // Feedback edge: keep the newest update, so the tracking <-> mapping cycle never blocks.
+      map_updates = std::make_shared<Queue<MapUpdateMsg>>(1, QueuePolicy::kKeepNewest, "map_updates");
+      auto to_keyframe = [this](const FrameMsg& m) -> std::optional<KeyframeMsg> {
+        if (!m.frame || !m.frame->is_keyframe) return std::nullopt;
+        if (last_mapped >= 0 && static_cast<long long>(m.index) - last_mapped < params.mapping_min_frames)
+          return std::nullopt;
+        last_mapped = static_cast<long long>(m.index);
+        new_keyframe.store(true, std::memory_order_release);  // cuts a running BA short
+        return m.frame;
+      };
+      if (last)
+        last->addOutput<KeyframeMsg>(keyframes, to_keyframe);
+      else
+        tracking->addOutput<KeyframeMsg>(keyframes, to_keyframe);
       mapping = std::make_unique<PipelineModule<KeyframeMsg, MapUpdateMsg>>(
           "local_mapping", [this](KeyframeMsg&& kf) { return mapKeyframe(std::move(kf)); }, keyframes, profiler);
       mapping->addOutput(map_updates);
-      mapping->setStopToken(token);
       modules.push_back(mapping.get());
     }
+    if (params.dense) {
+      // Live: dense fusion may fall behind without holding up tracking (it keeps the newest frame).
+      const QueuePolicy policy = options.input_policy == QueuePolicy::kKeepNewest ? QueuePolicy::kKeepNewest
+                                                                                  : QueuePolicy::kBlock;
+      to_dense = std::make_shared<Queue<FrameMsg>>(cap, policy, "dense");
+      feed_from(to_dense);
+      DenseStageOptions dopts;
+      dopts.output_dir = writer ? writer->dir() : std::string();
+      dopts.save_every_keyframes = params.save_maps_every_keyframes;
+      dopts.scene_every_frames = params.scene_every_frames;
+      dopts.keyframe_gap = params.dense_keyframe_gap;
+      if (writer) dense_stage = std::make_unique<DenseStage>(rig, params.dense_params, dopts, profiler);
+      dense = std::make_unique<PipelineModule<FrameMsg, int>>(
+          "dense", [this](FrameMsg&& m) -> std::optional<int> {
+            if (dense_stage) dense_stage->process(m);
+            return std::nullopt;
+          },
+          to_dense, profiler);
+      modules.push_back(dense.get());
+    }
+    to_sink = std::make_shared<Queue<FrameMsg>>(cap, QueuePolicy::kBlock, "output");
+    feed_from(to_sink);
+    sink = std::make_unique<PipelineModule<FrameMsg, int>>(
+        "output", [this](FrameMsg&& m) { return write(std::move(m)); }, to_sink, nullptr);
+    modules.push_back(sink.get());
+    for (ModuleBase* m : modules) m->setStopToken(token);
+  }
+
+  std::optional<FrameMsg> track(InputFrame&& in) {
+    FrameMsg out;
+    out.index = in.frame.index;
+    out.timestamp = in.frame.timestamp;
+    out.skipped = in.skipped;
+    if (labels_feedback) {
+      if (auto l = labels_feedback->tryPopLatest()) tracker.setStaticLabels(**l);
+    }
+    if (map_updates) {
+      auto u = map_updates->tryPopLatest();  // drained either way
+      if (u && params.map_feedback) tracker.applyMapPoints((*u)->points);
+    }
+    if (!in.skipped) {
+      out.frame = std::make_shared<const TrackedFrame>(tracker.track(in.frame));
+      out.left = in.frame.left;
+      out.right = in.frame.right;
+    }
+    return out;
+  }
+
+  std::optional<FrameMsg> segment(FrameMsg&& m) {
+    if (m.skipped || !m.frame) return std::move(m);
+    const SegmentationResult seg = [&] {
+      ScopedTimer t(profiler, "seg.segment");
+      return segmenter.segment(*m.frame, rig);
+    }();
+    auto result = [&] {
+      ScopedTimer t(profiler, "seg.objects");
+      return std::make_shared<const ObjectFrameResult>(objects.update(*m.frame, seg, rig));
+    }();
+    // The frame with its features labelled (0 static, k object k, -1 unknown).
+    auto labelled = std::make_shared<TrackedFrame>(*m.frame);
+    for (std::size_t i = 0; i < labelled->features.size() && i < result->feature_labels.size(); ++i)
+      labelled->features[i].label = result->feature_labels[i];
+    m.frame = std::move(labelled);
+    m.objects = std::move(result);
+    return std::move(m);
   }
 
   std::optional<MapUpdateMsg> mapKeyframe(KeyframeMsg&& kf) {
@@ -122,39 +164,48 @@ struct System::Impl {
     return std::make_shared<const MapUpdate>(std::move(u.value()));
   }
 
-  std::optional<TrackingOutput> track(InputFrame&& in) {
-    TrackingOutput out;
-    out.index = in.frame.index;
-    out.timestamp = in.frame.timestamp;
-    out.skipped = in.skipped;
-    if (map_updates && params.map_feedback) {
-      if (auto u = map_updates->tryPopLatest()) tracker.applyMapPoints((*u)->points);
-    }
-    if (!in.skipped) out.frame = std::make_shared<const TrackedFrame>(tracker.track(in.frame));
-    return out;
-  }
-
-  std::optional<int> write(TrackingOutput&& t) {
+  std::optional<int> write(FrameMsg&& m) {
     bool estimated = false;
     SE3 T = SE3::Identity();
-    if (t.frame) {
-      const TrackingState s = t.frame->state;
+    if (m.frame) {
+      const TrackingState s = m.frame->state;
       estimated = s != TrackingState::kLost;
       if (s == TrackingState::kLost) {
         ++frames_lost;
         if (!was_lost) ++losses;
       }
       was_lost = s == TrackingState::kLost;
-      T = t.frame->T_world_camera;
+      T = m.frame->T_world_camera;
     }
-    Status st = writer ? writer->writeCameraPose(t.index, t.timestamp, T, estimated) : Status::Ok();
-    if (!st) throw std::runtime_error(st.message());
-    if (options.on_pose) options.on_pose(t.index, t.timestamp, estimated);
+    auto orThrow = [](const Status& st) {
+      if (!st) throw std::runtime_error(st.message());
+    };
+    if (writer) orThrow(writer->writeCameraPose(m.index, m.timestamp, T, estimated));
+    if (m.objects && estimated) {
+      for (const auto& o : m.objects->objects) {
+        if (writer) orThrow(writer->writeObjectPose(o.id, m.timestamp, o.T_world_object));
+        object_ids.insert(o.id);
+      }
+      n_objects.store(object_ids.size(), std::memory_order_relaxed);
+    }
+    if (options.on_pose) options.on_pose(m.index, m.timestamp, estimated);
     written.fetch_add(1, std::memory_order_relaxed);
-    if (!t.skipped) processed.fetch_add(1, std::memory_order_relaxed);
+    if (!m.skipped) processed.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }
 
+  // Writes the dense maps once every stage has ended.
+  Status saveMaps() {
+    if (!dense_stage) return Status::Ok();
+    try {
+      dense_stage->saveMaps();
+    } catch (const std::exception& e) {
+      return Error{e.what()};
+    }
+    return Status::Ok();
+  }
+
+  StereoRig rig;
   SystemParams params;
   SystemOptions options;
   RunWriter* writer;
@@ -162,19 +213,26 @@ struct System::Impl {
   Tracker tracker;
   Atlas atlas;
   LocalMapper mapper;
-  std::shared_ptr<SpscQueue<InputFrame>> input;
-  std::shared_ptr<SpscQueue<TrackingOutput>> tracked;
-  std::unique_ptr<PipelineModule<InputFrame, TrackingOutput>> tracking;
-  std::unique_ptr<PipelineModule<TrackingOutput, int>> sink;
-  std::shared_ptr<SpscQueue<KeyframeMsg>> keyframes;
-  std::shared_ptr<SpscQueue<MapUpdateMsg>> map_updates;
+  MotionSegmenter segmenter;
+  ObjectTracker objects;
+  std::unique_ptr<DenseStage> dense_stage;
+
+  std::shared_ptr<Queue<InputFrame>> input;
+  std::shared_ptr<Queue<FrameMsg>> tracked, to_dense, to_sink;
+  std::shared_ptr<Queue<LabelsMsg>> labels_feedback;
+  std::shared_ptr<Queue<KeyframeMsg>> keyframes;
+  std::shared_ptr<Queue<MapUpdateMsg>> map_updates;
+  std::unique_ptr<PipelineModule<InputFrame, FrameMsg>> tracking;
+  std::unique_ptr<PipelineModule<FrameMsg, FrameMsg>> segmentation;
   std::unique_ptr<PipelineModule<KeyframeMsg, MapUpdateMsg>> mapping;
-  std::atomic<bool> new_keyframe{false};
-  long long last_mapped = -1;  // frame index of the last keyframe sent to mapping (tracking thread)
-  std::atomic<std::uint64_t> keyframes_mapped{0};
+  std::unique_ptr<PipelineModule<FrameMsg, int>> dense, sink;
   ModuleList modules;
-  bool started = false, finished = false, was_lost = false;
-  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0};
+
+  std::atomic<bool> new_keyframe{false};
+  long long last_mapped = -1;  // frame index of the last keyframe sent to mapping
+  std::set<int> object_ids;    // output thread
+  bool started = false, finished = false, was_lost = false, maps_saved = false;
+  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0};
 };
 
 System::System(const StereoRig& rig, SystemParams params, SystemOptions options, RunWriter* writer,
@@ -204,8 +262,10 @@ Status System::finish() {
   if (impl_->finished) return firstFailure(impl_->modules);
   impl_->finished = true;
   impl_->input->close();
-  if (impl_->options.sequential) return runSequential(impl_->modules);
-  return joinAll(impl_->modules);
+  Status st = impl_->options.sequential ? runSequential(impl_->modules) : joinAll(impl_->modules);
+  Status maps = impl_->saveMaps();
+  impl_->maps_saved = true;
+  return st ? maps : st;
 }
 
 void System::stop() {
@@ -213,6 +273,11 @@ void System::stop() {
   impl_->finished = true;
   impl_->input->close();
   stopAll(impl_->modules);
+  if (!impl_->maps_saved) {
+    impl_->maps_saved = true;
+    Status s = impl_->saveMaps();
+    if (!s) LOG_ERROR << s.message();
+  }
 }
 
 RunSummary System::summary() const {
@@ -221,6 +286,7 @@ RunSummary System::summary() const {
   s.frames_dropped = impl_->input->dropped();
   s.tracking_losses = impl_->losses.load();
   s.frames_lost = impl_->frames_lost.load();
+  s.objects = impl_->n_objects.load();
   s.maps = 1;
   s.mode = impl_->options.sequential ? "sequential" : "threaded";
   return s;
@@ -228,5 +294,6 @@ RunSummary System::summary() const {
 
 std::uint64_t System::framesWritten() const { return impl_->written.load(); }
 std::uint64_t System::keyframesMapped() const { return impl_->keyframes_mapped.load(); }
+std::uint64_t System::objectsFound() const { return impl_->n_objects.load(); }
 
 }  // namespace dymslam

@@ -40,7 +40,7 @@ TEST(RigidMotion, AlignAndRefineRecoverTheMotion) {
   EXPECT_LT((paramsToMotion(motionToParams(T)).matrix() - T.matrix()).norm(), 1e-15);
   // A sample that is not rigid (side lengths change) is degenerate.
   std::vector<Eigen::Vector3d> b2 = b;
-  b2[1] += Eigen::Vector3d(1, 0, 0);
+  b2[1] += Eigen::Vector3d(6, 0, 0);  // beyond the depth uncertainty at 5 m
   RigidMotionFamily fam2(rig, a, b2, obs);
   EXPECT_TRUE(fam2.isDegenerate({0, 1, 2}));
   EXPECT_FALSE(fam.isDegenerate({0, 1, 2}));

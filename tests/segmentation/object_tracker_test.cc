@@ -58,7 +58,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   a.id = 1;
   a.points = test::SyntheticSequence::boxPoints(seq.rng(), 70, 0.7);
   a.T_wo0 = test::makePose(0, Eigen::Vector3d(-1.0, 0.3, 5));
-  a.velocity = Eigen::Vector3d(0.0, 0, 0.12);
+  a.velocity = Eigen::Vector3d(0.07, 0, 0.1);
   a.yaw_rate = 0.02;
   test::SynthObject b;
   b.id = 2;
@@ -71,7 +71,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   c.id = 3;
   c.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.6);
   c.T_wo0 = test::makePose(0, Eigen::Vector3d(0.3, -0.3, 8));
-  c.velocity = Eigen::Vector3d(0.05, 0.0, 0.05);
+  c.velocity = Eigen::Vector3d(-0.1, 0.0, 0.05);
   c.yaw_rate = -0.03;
   c.first_frame = 18;
   for (const auto& o : {a, b, c}) seq.addObject(o);

@@ -55,8 +55,14 @@ TEST(OfflineCliTest, RunWritesTheContractFiles) {
   ASSERT_EQ(p.code, 0) << p.out;
   for (const char* f : {"camera_tum.txt", "camera_kitti.txt", "timing.json", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
-  // Stages that do not exist yet write nothing.
-  EXPECT_FALSE(std::filesystem::exists(out + "/static_map.ply"));
+  // Dense outputs: a mask per frame, the static map.
+  for (int i = 0; i < 10; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
+    EXPECT_TRUE(std::filesystem::exists(out + name)) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/masks/000010.png"));
+  EXPECT_GT(std::filesystem::file_size(out + "/static_map.ply"), 1000u);
   std::ifstream js(out + "/summary.json");
   const auto j = nlohmann::json::parse(js);
   EXPECT_EQ(j["frames_processed"].get<int>(), 10);

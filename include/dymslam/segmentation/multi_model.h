@@ -27,7 +27,9 @@
 //  6. RANSAC + refit per cluster (inlier threshold on the model's residual),
 //     reassignment of the points to the model of smallest residual, small clusters
 //     -> outliers, merging of cluster pairs whose union one refitted model explains
-//     (fraction of union points within the threshold >= merge_inlier_ratio).
+//     (fraction of union points within the threshold >= merge_inlier_ratio, and the
+//     mean residual, capped at the threshold, at most merge_residual_growth times that
+//     of the two separate models).
 //  7. Outlier passes: steps 1-6 again on the points no model explains (a small
 //     structure can lose its linkage cluster to a large one); the new models join.
 // Deterministic for a given seed. Thread-free.
@@ -76,6 +78,7 @@ struct MultiModelParams {
   int ransac_iterations = 60;   // per cluster
   int min_cluster_size = 8;     // smaller clusters are outliers
   double merge_inlier_ratio = 0.9;
+  double merge_residual_growth = 1.2;  // and its mean residual grows at most by this factor
   int outlier_passes = 1;       // re-run on the points no model explains (0: off)
   std::uint32_t seed = 1;
 };

@@ -1,8 +1,10 @@
 // System: wires the pipeline stages and runs them threaded or sequentially.
 //
-//   input (StereoFrame) -> tracking -> output sink (trajectories as they come)
-//                            tracking -> local mapping (keyframes: Atlas + local BA)
-//                 local mapping -> tracking (feedback: refined map points)
+//   input -> tracking -> segmentation -> output (camera and object trajectories)
+//                                     -> local mapping (keyframes: Atlas + local BA)
+//                                     -> dense fusion (masks, static map, object models)
+//   feedback to tracking: segmentation's per-track labels (static features only for
+//   the pose) and local mapping's refined points (System.map_feedback).
 //
 // Threaded mode: one thread per module, lock-free SPSC queues between them
 // (policy per edge: kBlock offline, kKeepNewest for the live input). Sequential
@@ -23,7 +25,9 @@
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/output/run_writer.h"
 #include "dymslam/pipeline/spsc_queue.h"
+#include "dymslam/dense/dense_params.h"
 #include "dymslam/mapping/local_mapper_params.h"
+#include "dymslam/segmentation/segmentation_params.h"
 #include "dymslam/tracking/tracker_params.h"
 
 namespace dymslam {
@@ -31,6 +35,13 @@ namespace dymslam {
 struct SystemParams {
   TrackerParams tracker;
   LocalMapperParams mapping;
+  SegmentationParams segmenter;
+  DenseParams dense_params;
+  bool segmentation = true;        // System.segmentation: multi-motion segmentation + objects
+  bool dense = true;               // System.dense: masks, static map, object models
+  int save_maps_every_keyframes = 10;  // System.save_maps_every_keyframes (0: only at the end)
+  int scene_every_frames = 0;      // System.scene_every_frames: scene/%06d.ply (0: off)
+  int dense_keyframe_gap = 5;      // System.dense_keyframe_gap: frames between fused keyframes
   bool local_mapping = true;       // System.local_mapping: run the local-mapping (BA) stage
   // System.map_feedback: tracking takes the BA-refined points. Off by default: on the
   // dev sequences the tracker's own per-frame fusion of every observation is already
@@ -85,6 +96,7 @@ class System {
   RunSummary summary() const;
   std::uint64_t framesWritten() const;
   std::uint64_t keyframesMapped() const;
+  std::uint64_t objectsFound() const;
 
  private:
   struct Impl;

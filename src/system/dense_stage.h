@@ -1,0 +1,62 @@
+// The dense-fusion stage's processor: per keyframe dense stereo, superpixels with
+// depth, labels, the static background map and the object models; per frame the
+// label mask. Writes masks/%06d.png as frames come and the PLY maps every few
+// keyframes and at the end (files replaced atomically). Thread-free.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "dymslam/core/profiler.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/dense/dense_params.h"
+#include "messages.h"
+
+namespace dymslam {
+
+class StereoDepth;
+class FrameLabeler;
+class StaticVoxelMap;
+class ObjectModel;
+
+struct DenseStageOptions {
+  std::string output_dir;   // masks/, static_map.ply, objects/<id>/model.ply, scene/
+  int save_every_keyframes = 10;  // also write the PLY maps every n keyframes (0: only at the end)
+  int scene_every_frames = 0;     // write scene/%06d.ply (static map + placed models) every n frames
+  int keyframe_gap = 5;           // fuse a tracking keyframe only this many frames after the last fused one
+};
+
+class DenseStage {
+ public:
+  DenseStage(const StereoRig& rig, const DenseParams& params, DenseStageOptions options, Profiler* profiler);
+  ~DenseStage();
+  DenseStage(const DenseStage&) = delete;
+  DenseStage& operator=(const DenseStage&) = delete;
+
+  // Processes one frame (throws std::runtime_error when an output cannot be written).
+  void process(const FrameMsg& msg);
+  // Writes static_map.ply and every objects/<id>/model.ply.
+  void saveMaps();
+
+  std::size_t staticMapPoints() const;
+  int keyframes() const { return keyframes_; }
+
+ private:
+  void fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const cv::Mat& labels);
+  std::map<int, cv::Mat> projectedMasks(const FrameMsg& msg) const;
+  void writeScene(const FrameMsg& msg);
+
+  StereoRig rig_;
+  DenseParams params_;
+  DenseStageOptions options_;
+  Profiler* profiler_;
+  std::unique_ptr<StereoDepth> depth_;
+  std::unique_ptr<FrameLabeler> labeler_;
+  std::unique_ptr<StaticVoxelMap> static_map_;
+  std::map<int, std::unique_ptr<ObjectModel>> models_;
+  int keyframes_ = 0;
+  long long last_fused_ = -1;
+};
+
+}  // namespace dymslam
