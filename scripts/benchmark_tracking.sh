@@ -2,6 +2,9 @@
 # Benchmark (information, not a test): per-stage time per frame and frames/s of
 # dymslam_offline on the dev sequences, threaded and sequential, plus accuracy
 # from dymslam_eval. Usage: scripts/benchmark_tracking.sh [DATA_DIR] [OUT_DIR]
+# CONFIG=settings.yaml overrides the default settings, which turn dense fusion off
+# (System.dense: 0) so that the figures are those of tracking, segmentation and local
+# mapping; CONFIG=none runs the full system.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 data="${1:-$here/../shared/data}"
@@ -9,12 +12,15 @@ out="${2:-$here/build/bench}"
 bin="$here/build/bin"
 [ -x "$bin/dymslam_offline" ] || { echo "build first: scripts/build.sh" >&2; exit 1; }
 mkdir -p "$out"
+config="${CONFIG:-$out/benchmark_tracking.yaml}"
+if [ -z "${CONFIG:-}" ]; then printf '%%YAML:1.0\nSystem.dense: 0\n' > "$config"; fi
+cfg_flag=(--config "$config"); [ "$config" = none ] && cfg_flag=()
 for seq in dev_corridor dev_turntable; do
   [ -d "$data/$seq" ] || { echo "skip $seq (not in $data)"; continue; }
   for mode in threaded sequential; do
     flag=""; [ "$mode" = sequential ] && flag="--sequential"
     run="$out/$seq-$mode"
-    "$bin/dymslam_offline" --sequence "$data/$seq" --output "$run" $flag -q 2>"$run.log" || true
+    "$bin/dymslam_offline" --sequence "$data/$seq" --output "$run" $flag "${cfg_flag[@]}" -q 2>"$run.log" || true
     "$bin/dymslam_eval" "$data/$seq" "$run" --json "$run/eval.json" >/dev/null 2>&1 || true
     python3 - "$seq" "$mode" "$run" <<'PY'
 import json, sys

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <numeric>
 
 #include "dymslam/segmentation/rigid_motion.h"
 
@@ -111,81 +112,105 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
   }
   out.n_candidates = static_cast<int>(idx.size());
   const double thr = params_.inlier_threshold_px;
-  if (out.n_candidates >= std::max(params_.min_cluster_features, 3)) {
+  const int n = out.n_candidates;
+  if (n >= std::max(params_.min_cluster_features, 3)) {
     RigidMotionFamily fam(rig, p_prev, p_cur, obs);
     fam.huber_px = std::max(1.0, thr * 0.7);
-    const MultiModelResult mm = fitMultipleModels(fam, params_.engineParams(frame.index));
-    out.n_clustered = mm.n_points_clustered;
+    std::vector<int> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    std::vector<double> r(n);
 
-    // The ego-motion: the cluster most consistent with the camera's motion prior,
-    // otherwise the largest.
-    const int K = static_cast<int>(mm.models.size());
-    int ego = K > 0 ? 0 : -1;
-    if (camera_T_cur_prev && K > 1) {
-      const ModelParams prior = motionToParams(*camera_T_cur_prev);
-      std::vector<double> r;
-      int best = -1, best_n = -1;
-      for (int k = 0; k < K; ++k) {
-        r.resize(mm.members[k].size());
-        fam.residuals(prior, mm.members[k], r.data());
-        const int n = static_cast<int>(std::count_if(r.begin(), r.end(), [&](double v) { return v <= 2 * thr; }));
-        if (n > best_n) {
-          best_n = n;
-          best = k;
-        }
+    // 1. The ego-motion. With the camera's motion prior: refined on the points it explains,
+    //    and the engine clusters only the rest (far static points fit many motions under
+    //    small translations, so clustering them with the objects would be ambiguous).
+    //    Without a prior (or when it explains too little): the engine's largest cluster.
+    ModelParams ego_model;
+    std::vector<int> static_pts;
+    bool have_ego = false;
+    std::vector<ModelParams> moving;
+    std::vector<std::vector<int>> moving_members;
+    if (camera_T_cur_prev) {
+      SE3 T = *camera_T_cur_prev;
+      for (int it = 0; it < 3; ++it) {
+        fam.residuals(motionToParams(T), all, r.data());
+        std::vector<Eigen::Vector3d> src, o;
+        for (int j = 0; j < n; ++j)
+          if (r[j] <= (it == 0 ? 2 : 1) * thr) {
+            src.push_back(p_prev[j]);
+            o.push_back(obs[j]);
+          }
+        if (src.size() < 6) break;
+        refineStereoMotion(rig, src, o, fam.huber_px, 5, &T);
       }
-      if (best >= 0 && best_n >= 0.3 * mm.members[best].size()) ego = best;
+      ego_model = motionToParams(T);
+      fam.residuals(ego_model, all, r.data());
+      std::vector<int> rest;
+      for (int j = 0; j < n; ++j) (r[j] <= thr ? static_pts : rest).push_back(j);
+      have_ego = static_cast<int>(static_pts.size()) >= std::max(params_.min_cluster_features, n / 5);
+      if (have_ego && static_cast<int>(rest.size()) >= params_.min_cluster_features) {
+        std::vector<Eigen::Vector3d> a, b, o;
+        for (int j : rest) {
+          a.push_back(p_prev[j]);
+          b.push_back(p_cur[j]);
+          o.push_back(obs[j]);
+        }
+        RigidMotionFamily sub(rig, a, b, o);
+        sub.huber_px = fam.huber_px;
+        const MultiModelResult mm = fitMultipleModels(sub, params_.engineParams(frame.index));
+        out.n_clustered = mm.n_points_clustered;
+        moving = mm.models;
+        for (const auto& mem : mm.members) {
+          moving_members.emplace_back();
+          for (int j : mem) moving_members.back().push_back(rest[j]);
+        }
+      } else if (!have_ego) {
+        static_pts.clear();
+      }
     }
-    // Clusters that the ego-motion explains are folded into it.
-    std::vector<int> group(K, -1);  // model -> output label
+    if (!have_ego) {
+      const MultiModelResult mm = fitMultipleModels(fam, params_.engineParams(frame.index));
+      out.n_clustered = mm.n_points_clustered;
+      if (!mm.models.empty()) {
+        have_ego = true;
+        ego_model = mm.models[0];
+        static_pts = mm.members[0];
+        moving.assign(mm.models.begin() + 1, mm.models.end());
+        moving_members.assign(mm.members.begin() + 1, mm.members.end());
+      }
+    }
+
     std::vector<MotionCluster> clusters;
-    if (ego >= 0) {
+    if (have_ego) {
       out.has_static = true;
       MotionCluster st;
       st.label = 0;
-      st.T_cur_prev = paramsToMotion(mm.models[ego]);
-      st.features = mm.members[ego];
-      group[ego] = 0;
-      std::vector<double> r;
-      for (int k = 0; k < K; ++k) {
-        if (k == ego) continue;
-        r.resize(mm.members[k].size());
-        fam.residuals(mm.models[ego], mm.members[k], r.data());
-        const auto n = std::count_if(r.begin(), r.end(), [&](double v) { return v <= thr; });
-        if (n >= params_.static_merge_ratio * r.size()) {
-          group[k] = 0;
-          st.features.insert(st.features.end(), mm.members[k].begin(), mm.members[k].end());
-        }
-      }
+      st.T_cur_prev = paramsToMotion(ego_model);
+      st.features = static_pts;
       clusters.push_back(std::move(st));
     }
-    // Points that the ego-motion explains as well are static (far points are ambiguous
-    // under small translations); the remaining members of a moving cluster are refitted.
-    std::vector<double> r;
-    for (int k = 0; k < K; ++k) {
-      if (group[k] >= 0) continue;
-      std::vector<int> keep = mm.members[k];
-      if (ego >= 0) {
+    // 2. Moving clusters. Points that the ego-motion explains as well are static; the rest
+    //    is split into spatially connected parts (a rigid motion can explain two small
+    //    distant patches that move differently), each refitted.
+    for (std::size_t k = 0; k < moving.size(); ++k) {
+      std::vector<int> keep = moving_members[k];
+      if (have_ego) {
         r.resize(keep.size());
-        fam.residuals(mm.models[ego], keep, r.data());
-        std::vector<int> moving;
-        for (std::size_t j = 0; j < keep.size(); ++j)
-          (r[j] <= thr ? clusters[0].features : moving).push_back(keep[j]);
-        keep = std::move(moving);
+        fam.residuals(ego_model, keep, r.data());
+        std::vector<int> mv;
+        for (std::size_t j = 0; j < keep.size(); ++j) (r[j] <= thr ? clusters[0].features : mv).push_back(keep[j]);
+        keep = std::move(mv);
       }
       if (static_cast<int>(keep.size()) < params_.min_cluster_features) continue;
-      // A rigid motion can explain two small distant patches that move differently:
-      // a moving cluster is split into its spatially connected parts.
       for (std::vector<int>& part : splitSpatially(keep, obs)) {
         if (static_cast<int>(part.size()) < params_.min_cluster_features) continue;
         MotionCluster c;
-        c.T_cur_prev = refitPart(fam, rig, part, mm.models[k], p_prev, obs);
+        c.T_cur_prev = refitPart(fam, rig, part, moving[k], p_prev, obs);
         c.label = static_cast<int>(clusters.size());
         c.features = std::move(part);
-        group[k] = c.label;
         clusters.push_back(std::move(c));
       }
     }
+    r.resize(n);
     // Unexplained points next to a moving cluster that fit its motion join it.
     std::vector<char> taken(idx.size(), 0);
     for (const MotionCluster& c : clusters)
