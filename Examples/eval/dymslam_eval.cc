@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
       "Evaluate a DymSLAM run against ground truth.\n\n"
       "GROUND_TRUTH_DIR: a dev sequence (poses.txt, times.txt, optional objects.txt and masks/) or a\n"
       "EuRoC sequence (mav0/state_groundtruth_estimate0/data.csv + mav0/cam0/sensor.yaml).\n"
-      "RUN_OUTPUT_DIR: camera_tum.txt (required), objects/<id>/trajectory_tum.txt and masks/%06d.png\n"
+      "RUN_OUTPUT_DIR: camera_tum.txt (required), objects/<id>/trajectory_tum.txt, masks/%06d.png,\n"
+      "static_map.ply and objects/<id>/model.ply\n"
       "(optional; missing parts give null metrics).\n\n"
       "Camera metrics: ATE RMSE (SE(3)-aligned and unaligned), rotation RMSE, RPE per frame, path\n"
       "length, KITTI t_rel/r_rel (paths >= 100 m). Object metrics per GT object: associated estimated\n"
@@ -23,7 +24,19 @@ int main(int argc, char** argv) {
       "camera.rpe_trans_rmse_m, camera.rpe_rot_rmse_deg, camera.path_length_m,\n"
       "camera.ate_percent_of_path, camera.t_rel_percent, camera.r_rel_deg_per_100m,\n"
       "objects.<gt_id>.{est_id, tracked_fraction, pos_rmse_m, rot_rmse_deg, motion_trans_rmse_m,\n"
-      "motion_rot_rmse_deg, mask_iou_mean, frames_visible}, false_objects."};
+      "motion_rot_rmse_deg, mask_iou_mean, frames_visible}, false_objects.\n\n"
+      "Dense metrics (run has static_map.ply / objects/<id>/model.ply; GT has depth/%06d.png 16-bit mm,\n"
+      "masks/, calib.txt):\n"
+      "static_map.{points, evaluated, ghost_share, consistent_share, evaluated_static, gt_frames, note}\n"
+      "(null without static_map.ply): map in the run's world (no alignment) projected into every 10th\n"
+      "GT frame; ghost = disparity > true disparity + 1 px in at least half of the frames where it lands on\n"
+      "a known pixel (share of evaluated points); consistent = within 1 px where it lands on static\n"
+      "background (share of evaluated_static).\n"
+      "objects.<gt_id>.{model_points, model_gt_samples, model_completeness, model_accuracy}: the\n"
+      "associated object's model mapped into the GT object frame with the offset X (T_est = T_gt X),\n"
+      "against GT surface samples (every 5th frame's GT depth inside the GT mask, 1 cm voxels);\n"
+      "completeness = share of GT samples with a model point within 3 cm, accuracy = share of model\n"
+      "points within 3 cm of a GT sample (null where not computable)."};
   std::string gt_dir, run_dir, json_path, plot_path;
   dymslam::EvalOptions opt;
   bool quiet = false;
@@ -40,6 +53,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-assoc-dist", opt.max_assoc_dist_m,
                  "max mean distance [m] for trajectory-based object association (no masks)")
+      ->capture_default_str();
+  app.add_option("--static-map-every", opt.static_map_every, "static map: use every n-th GT frame")
+      ->capture_default_str();
+  app.add_option("--model-every", opt.object_model_every, "object models: GT surface from every n-th frame")
+      ->capture_default_str();
+  app.add_option("--model-radius", opt.model_radius_m, "object models: completeness/accuracy distance [m]")
       ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "do not print the table");
   CLI11_PARSE(app, argc, argv);

@@ -2,6 +2,7 @@ add_library(dymslam_core
   atomic_file.cc
   logging.cc
   param_reader.cc
+  ply_io.cc
   pose.cc
   profiler.cc
   stereo_rig.cc

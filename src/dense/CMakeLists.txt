@@ -8,8 +8,6 @@ add_library(dymslam_dense
   fusion_util.cc
   voxel_map.cc
   object_model.cc
-  ply_io.cc
-  map_metrics.cc
   scene_export.cc
 )
 target_link_libraries(dymslam_dense

@@ -1,10 +1,13 @@
 add_library(dymslam_eval
   association.cc
   camera_metrics.cc
+  dense_metrics.cc
   evaluate.cc
   evaluate_camera.cc
+  evaluate_dense.cc
   evaluate_objects.cc
   kitti_metrics.cc
+  map_metrics.cc
   mask_metrics.cc
   object_association.cc
   object_metrics.cc
@@ -15,4 +18,4 @@ add_library(dymslam_eval
 )
 target_link_libraries(dymslam_eval
   PUBLIC dymslam_trajectory opencv_core Eigen3::Eigen
-  PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE dymslam_io opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -58,6 +58,8 @@ Result<EvalReport> evaluateRun(const std::string& gt_dir, const std::string& run
                  "timestamp within " +
                  std::to_string(tol) + " s"};
   evaluateObjects(gt, *run, opt, tol, &report);
+  Status dense = evaluateDense(gt_dir, gt, *run, opt, &report);
+  if (!dense) return Error{dense.message()};
   return report;
 }
 

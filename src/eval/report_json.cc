@@ -51,9 +51,27 @@ std::string reportToJson(const EvalReport& r) {
     x["motion_rot_rmse_deg"] = opt(o.motion_rot_rmse_deg);
     x["mask_iou_mean"] = opt(o.mask_iou_mean);
     x["mask_iou_frames"] = o.mask_iou.size();
+    x["model_points"] = opt(o.model_points);
+    x["model_gt_samples"] = o.model_gt_samples;
+    x["model_completeness"] = opt(o.model_completeness);
+    x["model_accuracy"] = opt(o.model_accuracy);
     objs[std::to_string(o.gt_id)] = x;
   }
   j["objects"] = objs;
+  if (r.static_map) {
+    const StaticMapResult& m = *r.static_map;
+    nlohmann::json sm;
+    sm["points"] = m.points;
+    sm["gt_frames"] = m.gt_frames;
+    sm["evaluated"] = opt(m.evaluated);
+    sm["evaluated_static"] = opt(m.evaluated_static);
+    sm["ghost_share"] = opt(m.ghost_share);
+    sm["consistent_share"] = opt(m.consistent_share);
+    sm["note"] = m.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.note);
+    j["static_map"] = sm;
+  } else {
+    j["static_map"] = nullptr;
+  }
   j["run_has_masks"] = r.run_has_masks;
   j["run_has_objects"] = r.run_has_objects;
   j["estimated_object_ids"] = r.estimated_ids;

@@ -54,6 +54,32 @@ std::string formatReport(const EvalReport& r) {
       s << buf;
     }
     s << "  (tracked = fraction of frames with >= min visible pixels that have an estimate)\n";
+    bool models = false;
+    for (const auto& o : r.objects) models |= o.model_points.has_value();
+    if (models) {
+      s << "\nObject models (model.ply in the GT object frame via the offset X; within "
+        << fmt(std::optional<double>(r.model_radius_m * 100), "%.1f") << " cm)\n";
+      std::snprintf(buf, sizeof(buf), "  %5s %6s %8s %10s %12s %9s\n", "gt_id", "est_id", "points",
+                    "gt_samples", "completeness", "accuracy");
+      s << buf;
+      for (const auto& o : r.objects) {
+        if (!o.model_points) continue;
+        std::snprintf(buf, sizeof(buf), "  %5d %6d %8zu %10zu %12s %9s\n", o.gt_id, *o.est_id,
+                      *o.model_points, o.model_gt_samples, fmt(o.model_completeness, "%.3f").c_str(),
+                      fmt(o.model_accuracy, "%.3f").c_str());
+        s << buf;
+      }
+    }
+  }
+  if (r.static_map) {
+    const StaticMapResult& m = *r.static_map;
+    s << "\nStatic map (static_map.ply, " << m.gt_frames << " GT depth frames, no alignment)\n"
+      << row("points", std::to_string(m.points))
+      << row("evaluated (on a known GT pixel)", m.evaluated ? std::to_string(*m.evaluated) : "-")
+      << row("ghost share", fmt(m.ghost_share))
+      << row("evaluated on static background", m.evaluated_static ? std::to_string(*m.evaluated_static) : "-")
+      << row("consistent share", fmt(m.consistent_share));
+    if (!m.note.empty()) s << "  (" << m.note << ")\n";
   }
   s << "\nEstimated objects: " << r.estimated_ids.size()
     << ", false (no GT match): " << r.false_objects.size();

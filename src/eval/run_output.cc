@@ -34,6 +34,8 @@ Result<RunOutput> loadRunOutput(const std::string& dir) {
       const long id = std::strtol(name.c_str(), &end, 10);
       if (name.empty() || *end != '\0' || id < 1)
         return Error{"'" + entry.path().string() + "': object directory name must be an id >= 1"};
+      if (fs::exists(entry.path() / "model.ply"))
+        run.object_models[static_cast<int>(id)] = (entry.path() / "model.ply").string();
       const fs::path f = entry.path() / "trajectory_tum.txt";
       if (!fs::exists(f)) continue;
       Result<Trajectory> ot = readTum(f.string());
@@ -43,6 +45,7 @@ Result<RunOutput> loadRunOutput(const std::string& dir) {
     if (ec) return Error{"cannot list '" + (d / "objects").string() + "': " + ec.message()};
   }
   if (fs::is_directory(d / "masks")) run.masks_dir = (d / "masks").string();
+  if (fs::exists(d / "static_map.ply")) run.static_map_ply = (d / "static_map.ply").string();
   return run;
 }
 

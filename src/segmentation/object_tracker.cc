@@ -140,10 +140,16 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   }
   std::stable_sort(votes.begin(), votes.end(), [](const Assigned& a, const Assigned& b) { return a.weight > b.weight; });
   std::vector<std::vector<int>> obj_clusters(objects_.size());
-  for (const Assigned& a : votes) {
+  for (const Assigned& a : votes) {  // one cluster per object: the best-voted one
+    if (!obj_clusters[a.object].empty()) continue;
     cluster_obj[a.cluster] = a.object;
     obj_clusters[a.object].push_back(a.cluster);
   }
+  std::vector<Eigen::Vector3d> assigned_centroid(objects_.size());
+  for (std::size_t k = 0; k < objects_.size(); ++k)
+    if (!obj_clusters[k].empty())
+      assigned_centroid[k] = frame.T_world_camera * centroidCam(frame, seg.clusters[obj_clusters[k][0]].features);
+  const std::size_t n_assigned_objects = objects_.size();
 
   // Unassigned clusters: re-identify a lost object by its predicted centroid, else candidates.
   std::vector<Candidate> next_candidates;
@@ -154,12 +160,26 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const Eigen::Vector3d cw = frame.T_world_camera * centroidCam(frame, mc.features);
     int found = -1;
     double best_d = std::numeric_limits<double>::infinity();
+    // a fragment of an object seen in this frame (the engine split it)
+    for (std::size_t k = 0; k < n_assigned_objects; ++k) {
+      if (obj_clusters[k].empty() || cluster_obj[obj_clusters[k][0]] != static_cast<int>(k)) continue;
+      const double d = (cw - assigned_centroid[k]).norm();
+      if (d < params_.reacquire_radius_m && d < best_d) {
+        best_d = d;
+        found = static_cast<int>(k);
+      }
+    }
+    if (found >= 0) {
+      cluster_obj[c] = found;
+      obj_clusters[found].push_back(static_cast<int>(c));
+      continue;
+    }
     for (std::size_t k = 0; k < objects_.size(); ++k) {
       if (!obj_clusters[k].empty()) continue;
       const double gap = static_cast<double>(std::min<std::uint64_t>(frame.index - objects_[k].last_seen, 30));
       const Eigen::Vector3d pred = objects_[k].c_world + objects_[k].v_world * gap;
       const double d = (cw - pred).norm();
-      if (d < params_.reacquire_radius_m + 0.02 * gap && d < best_d) {
+      if (d < params_.reacquire_radius_m + 0.05 * gap && d < best_d) {
         best_d = d;
         found = static_cast<int>(k);
       }
@@ -230,10 +250,13 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     else updatePose(&obj, frame, feats, o.T_cur_prev, rig, consecutive);
     storePoints(&obj, frame, feats);
     const Eigen::Vector3d cw = frame.T_world_camera * centroidCam(frame, feats);
-    if (!o.first_sight) {
-      const double gap = static_cast<double>(std::max<std::uint64_t>(1, frame.index - obj.last_seen));
-      const Eigen::Vector3d v = (cw - obj.c_world) / gap;
-      obj.v_world = consecutive ? Eigen::Vector3d(0.5 * obj.v_world + 0.5 * v) : v;
+    // velocity over the recent centroids (stereo depth noise makes one step too noisy)
+    // (of the pose's origin: it is refined against the stored points and less noisy)
+    obj.c_history.emplace_back(frame.index, obj.T_wo.translation());
+    while (obj.c_history.size() > 10) obj.c_history.pop_front();
+    if (obj.c_history.size() >= 2) {
+      const auto& [i0, c0] = obj.c_history.front();
+      obj.v_world = (obj.T_wo.translation() - c0) / static_cast<double>(frame.index - i0);
     }
     obj.c_world = cw;
     obj.last_seen = frame.index;

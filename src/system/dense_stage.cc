@@ -6,7 +6,7 @@
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/dense/labeling.h"
 #include "dymslam/dense/object_model.h"
-#include "dymslam/dense/ply_io.h"
+#include "dymslam/core/ply_io.h"
 #include "dymslam/dense/scene_export.h"
 #include "dymslam/dense/stereo_depth.h"
 #include "dymslam/dense/voxel_map.h"

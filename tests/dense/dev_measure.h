@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "dymslam/dense/dense_params.h"
-#include "dymslam/dense/map_metrics.h"
-#include "dymslam/dense/ply_io.h"
+#include "dymslam/eval/map_metrics.h"
+#include "dymslam/core/ply_io.h"
 
 namespace dymslam::test {
 

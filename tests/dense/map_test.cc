@@ -8,9 +8,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "dymslam/dense/map_metrics.h"
+#include "dymslam/eval/map_metrics.h"
 #include "dymslam/dense/object_model.h"
-#include "dymslam/dense/ply_io.h"
+#include "dymslam/core/ply_io.h"
 #include "dymslam/dense/scene_export.h"
 #include "dymslam/dense/voxel_map.h"
 #include "map_test_util.h"

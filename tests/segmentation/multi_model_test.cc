@@ -129,6 +129,7 @@ TEST(MultiModel, PlanesWithOutliers) {
   MultiModelParams p;
   p.inlier_threshold = 0.02;
   p.residual_cap = 1.0;
+  p.min_cluster_size = 25;  // a random plane through the outliers collects a few points
   p.lambda = 2;
   const MultiModelResult res = fitMultipleModels(fam, p);
   EXPECT_EQ(res.models.size(), 3u);

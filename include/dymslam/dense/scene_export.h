@@ -9,7 +9,7 @@
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/result.h"
-#include "dymslam/dense/ply_io.h"
+#include "dymslam/core/ply_io.h"
 
 namespace dymslam {
 

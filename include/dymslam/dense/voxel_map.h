@@ -11,7 +11,7 @@
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/dense/dense_params.h"
-#include "dymslam/dense/ply_io.h"
+#include "dymslam/core/ply_io.h"
 
 namespace dymslam {
 

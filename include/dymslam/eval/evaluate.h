@@ -18,6 +18,12 @@ struct EvalOptions {
   int min_visible_pixels = 500;   // frames that count for tracked_fraction
   double min_mask_iou = 0.05;     // run-level IoU needed to associate by masks
   double max_assoc_dist_m = 2.0;  // trajectory association (no masks) gate
+  // Dense metrics (dev-sequence GT with depth/, masks/, calib.txt).
+  int static_map_every = 10;     // static map projected into every n-th GT frame
+  double ghost_tol_px = 1.0;     // disparity tolerance of ghost / consistent
+  int object_model_every = 5;    // GT object surface from every n-th frame
+  double object_voxel_m = 0.01;  // GT object surface voxel size
+  double model_radius_m = 0.03;  // completeness / accuracy distance
 };
 
 struct CameraResult {
@@ -52,16 +58,33 @@ struct ObjectResult {
   std::vector<std::pair<int, double>> mask_iou;  // (frame, IoU)
   SE3 offset = SE3::Identity();                  // X with T_est ≈ T_gt X
   std::vector<Eigen::Vector3d> gt_pos, est_pos;  // est_pos = (T_est X^-1).t, for plots
+  // Dense object model (objects/<est_id>/model.ply) against GT surface samples, both in the
+  // GT object frame (p_gt = X * p_model); null where not computable.
+  std::optional<std::size_t> model_points;
+  std::size_t model_gt_samples = 0;
+  std::optional<double> model_completeness;  // GT samples with a model point within the radius
+  std::optional<double> model_accuracy;      // model points with a GT sample within the radius
+};
+
+// Static map (static_map.ply) against the GT depth; see map_metrics.h.
+struct StaticMapResult {
+  std::size_t points = 0;
+  int gt_frames = 0;  // GT depth frames used
+  std::optional<std::size_t> evaluated, evaluated_static;
+  std::optional<double> ghost_share, consistent_share;
+  std::string note;  // why the shares are null, when they are
 };
 
 struct EvalReport {
   std::string gt_dir, run_dir, gt_kind;  // gt_kind: "sequence" or "euroc"
   double time_tolerance_s = 0.0;
+  double model_radius_m = 0.0;  // EvalOptions::model_radius_m used for the object models
   bool run_has_masks = false, run_has_objects = false;
   CameraResult camera;
-  std::vector<ObjectResult> objects;  // one per ground-truth object id
-  std::vector<int> estimated_ids;     // all ids seen in the run (trajectories, masks)
-  std::vector<int> false_objects;     // estimated ids associated with no GT object
+  std::vector<ObjectResult> objects;          // one per ground-truth object id
+  std::vector<int> estimated_ids;             // all ids seen in the run (trajectories, masks)
+  std::vector<int> false_objects;             // estimated ids associated with no GT object
+  std::optional<StaticMapResult> static_map;  // nullopt: the run has no static_map.ply
 };
 
 // Camera metrics of an estimate against a ground truth (both world = first camera).
@@ -71,6 +94,11 @@ CameraResult evaluateCamera(const Trajectory& est, const Trajectory& gt, double 
 // association by trajectories).
 void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const EvalOptions& opt,
                      double tolerance, EvalReport* report);
+
+// Static map and object-model metrics (after evaluateObjects: uses the associations and the
+// offsets X). An unreadable PLY or GT depth/mask file is an error that names it.
+Status evaluateDense(const std::string& gt_dir, const SequenceGroundTruth& gt, const RunOutput& run,
+                     const EvalOptions& opt, EvalReport* report);
 
 Result<EvalReport> evaluateRun(const std::string& gt_dir, const std::string& run_dir,
                                const EvalOptions& opt = {});

@@ -66,6 +66,7 @@ class ObjectTracker {
     std::uint64_t last_seen = 0;
     Eigen::Vector3d c_world = Eigen::Vector3d::Zero();   // centroid of the last inliers
     Eigen::Vector3d v_world = Eigen::Vector3d::Zero();   // its velocity per frame
+    std::deque<std::pair<std::uint64_t, Eigen::Vector3d>> c_history;  // recent centroids (newest last)
     std::unordered_map<long, StoredPoint> points;
   };
   struct Snapshot {
