@@ -78,16 +78,49 @@ SE3 MotionSegmenter::refitPart(const RigidMotionFamily& fam, const StereoRig& ri
 
 MotionSegmenter::MotionSegmenter(SegmentationParams params) : params_(std::move(params)) {}
 
-void MotionSegmenter::reset() { has_prev_ = false; }
+void MotionSegmenter::reset() {
+  has_prev_ = false;
+  history_.clear();
+}
 
 SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig) {
-  std::optional<SE3> prior;
-  if (has_prev_ && frame.index == prev_index_ + 1 && frame.state != TrackingState::kInit)
-    prior = frame.T_world_camera.inverse() * prev_T_world_camera_;
+  if (frame.state == TrackingState::kInit || (has_prev_ && frame.index <= prev_index_)) history_.clear();
   has_prev_ = true;
   prev_index_ = frame.index;
-  prev_T_world_camera_ = frame.T_world_camera;
-  return segment(frame, rig, prior);
+  // Longer baseline: correspondences along the tracks with the frame baseline_frames back
+  // (slow relative motions become measurable); otherwise the tracker's previous-frame ones.
+  const std::uint64_t K = static_cast<std::uint64_t>(std::max(1, params_.baseline_frames));
+  const PastFrame* old = nullptr;
+  for (const PastFrame& h : history_)
+    if (h.index + K == frame.index) old = &h;
+  const PastFrame* prev = history_.empty() || history_.back().index + 1 != frame.index ? nullptr : &history_.back();
+  PastFrame cur;
+  cur.index = frame.index;
+  cur.T_world_camera = frame.T_world_camera;
+  for (const Feature& f : frame.features)
+    if (f.hasDepth() && f.track_id >= 0) cur.p_cam.emplace(f.track_id, f.p_cur);
+  SegmentationResult res;
+  if (K > 1 && old) {
+    TrackedFrame f2;
+    f2.index = frame.index;
+    f2.T_world_camera = frame.T_world_camera;
+    f2.state = frame.state;
+    f2.features = frame.features;
+    for (Feature& f : f2.features) {
+      const auto it = f.track_id >= 0 ? old->p_cam.find(f.track_id) : old->p_cam.end();
+      f.has_prev = f.prev_has_depth = it != old->p_cam.end();
+      if (f.has_prev) f.p_prev = it->second;
+    }
+    res = segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera);
+    res.baseline_frames = static_cast<int>(K);
+  } else {
+    std::optional<SE3> prior;
+    if (prev && frame.state != TrackingState::kInit) prior = frame.T_world_camera.inverse() * prev->T_world_camera;
+    res = segment(frame, rig, prior);
+  }
+  history_.push_back(std::move(cur));
+  while (history_.size() > K) history_.pop_front();
+  return res;
 }
 
 SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig,

@@ -246,8 +246,10 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const bool consecutive = !o.first_sight && consecutive_frame && obj.last_seen == prev_index_;
     o.reacquired = !o.first_sight && !consecutive;
     o.T_cur_prev = seg.clusters[main_c].T_cur_prev;
+    // a motion over several frames is no one-frame prediction: start from the last pose
+    const SE3 M = seg.baseline_frames == 1 ? o.T_cur_prev : SE3::Identity();
     if (o.first_sight) initPose(&obj, frame, feats);
-    else updatePose(&obj, frame, feats, o.T_cur_prev, rig, consecutive);
+    else updatePose(&obj, frame, feats, M, rig, consecutive);
     storePoints(&obj, frame, feats);
     const Eigen::Vector3d cw = frame.T_world_camera * centroidCam(frame, feats);
     // velocity over the recent centroids (stereo depth noise makes one step too noisy)

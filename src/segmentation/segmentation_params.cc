@@ -83,6 +83,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("static_merge_ratio", &static_merge_ratio);
   r.readDouble("split_radius_px", &split_radius_px);
   r.readDouble("split_disparity_ratio", &split_disparity_ratio);
+  r.readInt("baseline_frames", &baseline_frames);
   r.readUint("seed", &seed);
   r.readInt("window_keyframes", &window_keyframes);
   r.readDouble("vote_decay", &vote_decay);
@@ -117,6 +118,7 @@ Status SegmentationParams::check() const {
        "Segmentation.static_merge_ratio must be in (0, 1]");
   need(fin(split_radius_px) && split_radius_px > 0, "Segmentation.split_radius_px must be > 0");
   need(fin(split_disparity_ratio) && split_disparity_ratio >= 0, "Segmentation.split_disparity_ratio must be >= 0");
+  need(baseline_frames >= 1 && baseline_frames <= 30, "Segmentation.baseline_frames must be in [1, 30]");
   need(window_keyframes >= 0 && window_keyframes <= 50, "Segmentation.window_keyframes must be in [0, 50]");
   need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
   need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");

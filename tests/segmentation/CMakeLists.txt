@@ -1,3 +1,12 @@
 dymslam_add_test(segmentation_test
   SOURCES multi_model_test.cc motion_segmenter_test.cc object_tracker_test.cc
   LIBS dymslam_segmentation)
+
+# Benchmark (not a test): scripts/benchmark_segmentation.sh runs it.
+add_executable(segmentation_bench segmentation_bench.cc)
+target_link_libraries(segmentation_bench PRIVATE dymslam_segmentation)
+
+# Real-data measurement (not a test): tracker + segmentation on a dev_* sequence against
+# the ground-truth masks and object poses. Usage: segmentation_eval <sequence_dir> [n_frames]
+add_executable(segmentation_eval segmentation_eval.cc)
+target_link_libraries(segmentation_eval PRIVATE dymslam_segmentation dymslam_tracking opencv_imgcodecs)

@@ -51,21 +51,22 @@ TEST(OfflineCliTest, MissingSequenceIsAClearError) {
 TEST(OfflineCliTest, RunWritesTheContractFiles) {
   const std::string out = tmp("run");
   std::filesystem::remove_all(out);
-  const Proc p = run("--sequence " + kSeq + " --output " + out + " --max-frames 10 --sequential");
+  const Proc p = run("--sequence " + kSeq + " --output " + out + " --max-frames 20 --sequential");
   ASSERT_EQ(p.code, 0) << p.out;
   for (const char* f : {"camera_tum.txt", "camera_kitti.txt", "timing.json", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   // Dense outputs: a mask per frame, the static map.
-  for (int i = 0; i < 10; ++i) {
+  for (int i = 0; i < 20; ++i) {
     char name[32];
     std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
     EXPECT_TRUE(std::filesystem::exists(out + name)) << name;
   }
-  EXPECT_FALSE(std::filesystem::exists(out + "/masks/000010.png"));
-  EXPECT_GT(std::filesystem::file_size(out + "/static_map.ply"), 1000u);
+  EXPECT_FALSE(std::filesystem::exists(out + "/masks/000020.png"));
+  // Keyframes are fused every 5 frames and a point needs 3 of them: 20 frames make a map.
+  EXPECT_GT(std::filesystem::file_size(out + "/static_map.ply"), 10000u);
   std::ifstream js(out + "/summary.json");
   const auto j = nlohmann::json::parse(js);
-  EXPECT_EQ(j["frames_processed"].get<int>(), 10);
+  EXPECT_EQ(j["frames_processed"].get<int>(), 20);
   EXPECT_NE(p.out.find("median"), std::string::npos) << "timing table printed";
 }
 

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <unordered_map>
 #include <optional>
 #include <vector>
 
@@ -30,6 +32,7 @@ struct SegmentationResult {
   bool has_static = false;
   int n_candidates = 0;                 // features with both 3D points
   int n_clustered = 0;                  // of these, clustered by linkage directly (<= max_points)
+  int baseline_frames = 1;               // the motions map the frame this many frames back to this one
   double time_ms = 0;
 };
 
@@ -37,8 +40,11 @@ class MotionSegmenter {
  public:
   explicit MotionSegmenter(SegmentationParams params = {});
 
-  // The camera's own motion prior is the change of frame.T_world_camera since the
-  // previous call (when that call was for the preceding frame index).
+  // Stateful form: the camera's own motion prior is the change of frame.T_world_camera
+  // since the previous frame. With params.baseline_frames = K > 1 the correspondences are
+  // taken along the tracks from the frame K back (when this segmenter saw it), so the
+  // motions span K frames (SegmentationResult::baseline_frames); otherwise from the
+  // tracker's previous-frame association.
   SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig);
   // Explicit prior T_cur_prev of the camera (nullopt: none; the largest cluster is static).
   SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig,
@@ -52,10 +58,16 @@ class MotionSegmenter {
                 const std::vector<Eigen::Vector3d>& obs) const;
   std::vector<std::vector<int>> splitSpatially(const std::vector<int>& pts, const std::vector<Eigen::Vector3d>& obs) const;
 
+  struct PastFrame {
+    std::uint64_t index = 0;
+    SE3 T_world_camera = SE3::Identity();
+    std::unordered_map<long, Eigen::Vector3d> p_cam;  // track -> 3D in that camera frame
+  };
+
   SegmentationParams params_;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;
-  SE3 prev_T_world_camera_ = SE3::Identity();
+  std::deque<PastFrame> history_;  // oldest first
 };
 
 }  // namespace dymslam

@@ -24,6 +24,7 @@ struct SegmentationParams {
   double static_merge_ratio = 0.6;  // a cluster this consistent with the ego-motion is static
   double split_radius_px = 50;      // moving clusters are split into connected parts: pixel radius
   double split_disparity_ratio = 0.5;  // and disparity difference <= 1 px + ratio * disparity
+  int baseline_frames = 1;          // motions between the current frame and this many frames back
   std::uint32_t seed = 4242;        // per frame: seed + frame index
 
   // --- object tracking ---
