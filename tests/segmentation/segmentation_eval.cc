@@ -1,0 +1,198 @@
+// Real-data measurement (not a test): runs the Tracker on a dev_* sequence frame by
+// frame, segments each frame, tracks objects (labels fed back to the tracker), and
+// reports per frame the share of labelled features whose cluster agrees with the
+// ground-truth mask at their pixel (clusters mapped to GT ids by majority), the
+// segmentation time per call at the N used, and per object the id mapping and the
+// position RMSE after the least-squares constant offset.
+// Usage: segmentation_eval <sequence_dir> [n_frames] [--quiet]
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../tracking/sequence_util.h"
+#include "dymslam/segmentation/motion_segmenter.h"
+#include "dymslam/segmentation/object_tracker.h"
+#include "dymslam/tracking/tracker.h"
+
+using namespace dymslam;
+
+namespace {
+
+// objects.txt: frame id <12 numbers> visible_pixels
+std::map<int, std::map<int, SE3>> loadObjects(const std::string& path) {
+  std::map<int, std::map<int, SE3>> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    int f, id;
+    Eigen::Matrix<double, 3, 4> m;
+    ss >> f >> id;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) ss >> m(r, c);
+    if (!ss) continue;
+    SE3 T = SE3::Identity();
+    T.linear() = nearestRotation(m.leftCols<3>());
+    T.translation() = m.col(3);
+    out[f][id] = T;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s <sequence_dir> [n_frames] [--quiet]\n", argv[0]);
+    return 2;
+  }
+  cv::setNumThreads(1);
+  const std::string dir = argv[1];
+  const bool quiet = argc > 3 && std::string(argv[3]) == "--quiet";
+  std::vector<SE3> gt;
+  if (!test::loadPoses(dir + "/poses.txt", &gt)) {
+    std::fprintf(stderr, "cannot read %s/poses.txt\n", dir.c_str());
+    return 1;
+  }
+  const auto gt_objects = loadObjects(dir + "/objects.txt");
+  int n = static_cast<int>(gt.size());
+  if (argc > 2) n = std::min(n, std::atoi(argv[2]));
+  const StereoRig rig = test::devRig();
+  Tracker tracker(rig, TrackerParams{});
+  SegmentationParams sp;
+  if (const char* k = std::getenv("SEG_BASELINE")) sp.baseline_frames = std::atoi(k);
+  MotionSegmenter segmenter(sp);
+  ObjectTracker objects(sp);
+  double sum_agree = 0, sum_labelled = 0, sum_time = 0, max_time = 0;
+  long sum_n = 0;
+  int frames = 0;
+  std::map<int, std::map<int, int>> id_votes;  // est id -> gt id -> frames
+  std::map<int, std::vector<std::pair<SE3, SE3>>> pose_pairs;  // (est id, gt id) below
+  std::map<std::pair<int, int>, std::vector<std::pair<SE3, SE3>>> pairs_by;
+  int static_called_object = 0;
+  for (int i = 0; i < n; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.timestamp = i / 15.0;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    if (f.left.empty() || f.right.empty()) {
+      std::fprintf(stderr, "cannot read frame %d of %s\n", i, dir.c_str());
+      return 1;
+    }
+    const TrackedFrame t = tracker.track(f);
+    const SegmentationResult seg = segmenter.segment(t, rig);
+    const ObjectFrameResult obj = objects.update(t, seg, rig);
+    tracker.setStaticLabels(obj.track_labels);
+    char name[64];
+    std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
+    const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
+    if (mask.empty()) continue;
+    auto gtAt = [&](int k) { return static_cast<int>(mask.at<std::uint8_t>(cv::Point(t.features[k].kp.pt))); };
+    // clusters -> GT id by majority
+    std::map<int, std::map<int, int>> cl;
+    int eligible = 0;
+    for (std::size_t k = 0; k < t.features.size(); ++k) {
+      const int g = gtAt(static_cast<int>(k));
+      if (g == 255 || seg.labels[k] < 0) continue;
+      ++cl[seg.labels[k]][g];
+    }
+    std::map<int, int> cl_gt;
+    for (const auto& [c, m] : cl) {
+      int best = -1, bn = -1;
+      for (const auto& [g, c2] : m)
+        if (c2 > bn) {
+          bn = c2;
+          best = g;
+        }
+      cl_gt[c] = best;
+    }
+    int agree = 0, labelled = 0;
+    for (std::size_t k = 0; k < t.features.size(); ++k) {
+      const int g = gtAt(static_cast<int>(k));
+      if (g == 255 || seg.n_candidates == 0) continue;
+      if (!(t.features[k].has_prev && t.features[k].prev_has_depth && t.features[k].hasDepth())) continue;
+      ++eligible;
+      if (seg.labels[k] < 0) continue;
+      ++labelled;
+      agree += cl_gt[seg.labels[k]] == g;
+    }
+    for (const ObjectObservation& o : obj.objects) {
+      std::map<int, int> m;
+      for (int k : o.features) {
+        const int g = gtAt(k);
+        if (g != 255) ++m[g];
+      }
+      int best = -1, bn = -1;
+      for (const auto& [g, c] : m)
+        if (c > bn) {
+          bn = c;
+          best = g;
+        }
+      if (best == 0) ++static_called_object;
+      if (best <= 0) continue;
+      ++id_votes[o.id][best];
+      const auto fo = gt_objects.find(i);
+      if (fo != gt_objects.end() && fo->second.count(best))
+        pairs_by[{o.id, best}].push_back({fo->second.at(best), o.T_world_object});
+    }
+    int on_obj = 0, obj_static = 0;  // candidates on GT objects, and of these labelled static
+    for (std::size_t k = 0; k < t.features.size(); ++k) {
+      const int g = gtAt(static_cast<int>(k));
+      if (g == 0 || g == 255 || !(t.features[k].has_prev && t.features[k].prev_has_depth && t.features[k].hasDepth())) continue;
+      ++on_obj;
+      obj_static += seg.labels[k] == 0;
+    }
+    const double share = labelled ? static_cast<double>(agree) / labelled : 0;
+    if (seg.n_candidates > 0) {
+      ++frames;
+      sum_agree += share;
+      sum_labelled += eligible ? static_cast<double>(labelled) / eligible : 0;
+      sum_time += seg.time_ms;
+      max_time = std::max(max_time, seg.time_ms);
+      sum_n += seg.n_candidates;
+    }
+    if (!quiet) {
+      std::printf("frame %3d N=%4d clustered=%4d clusters=%zu on_gt_objects=%d of_these_static=%d agree=%.3f labelled=%.3f seg=%.1f ms objects:", i,
+                  seg.n_candidates, seg.n_clustered, seg.clusters.size(), on_obj, obj_static, share,
+                  eligible ? static_cast<double>(labelled) / eligible : 0.0, seg.time_ms);
+      for (const ObjectObservation& o : obj.objects) std::printf(" %d(%d)", o.id, o.n_inliers);
+      std::printf("\n");
+    }
+  }
+  std::printf("\n%s: %d frames, mean N %.0f, mean agreement %.3f, mean labelled share %.3f, "
+              "segmentation %.1f ms mean / %.1f ms max per call\n",
+              dir.c_str(), frames, frames ? static_cast<double>(sum_n) / frames : 0.0, frames ? sum_agree / frames : 0.0,
+              frames ? sum_labelled / frames : 0.0, frames ? sum_time / frames : 0.0, max_time);
+  std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
+  for (const auto& [id, m] : id_votes) {
+    std::printf("est object %d:", id);
+    for (const auto& [g, c] : m) std::printf(" gt%d x%d", g, c);
+    std::printf("\n");
+  }
+  for (const auto& [key, pairs] : pairs_by) {
+    if (pairs.size() < 3) continue;
+    Eigen::Matrix3d Rs = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d ts = Eigen::Vector3d::Zero();
+    for (const auto& [g, e] : pairs) {
+      Rs += g.linear().transpose() * e.linear();
+      ts += g.linear().transpose() * (e.translation() - g.translation());
+    }
+    SE3 X = SE3::Identity();
+    X.linear() = nearestRotation(Rs);
+    X.translation() = ts / static_cast<double>(pairs.size());
+    double se = 0;
+    for (const auto& [g, e] : pairs) se += ((g * X).translation() - e.translation()).squaredNorm();
+    std::printf("est %d ~ gt %d: %zu frames, position RMSE %.3f m\n", key.first, key.second, pairs.size(),
+                std::sqrt(se / pairs.size()));
+  }
+  return 0;
+}
