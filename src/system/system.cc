@@ -155,7 +155,12 @@ struct System::Impl {
   std::optional<MapUpdateMsg> mapKeyframe(KeyframeMsg&& kf) {
     // In sequential mode nothing runs during the solve, so the flag only matters threaded.
     new_keyframe.store(false, std::memory_order_release);
-    Result<MapUpdate> u = mapper.insertKeyframe(*kf, Atlas::kWorldMap, options.sequential ? nullptr : &new_keyframe);
+    // Tracking started a new map after a loss: the Atlas gets a new map for it.
+    if (kf->map_index != current_map_index) {
+      current_map = atlas.createMap();
+      current_map_index = kf->map_index;
+    }
+    Result<MapUpdate> u = mapper.insertKeyframe(*kf, current_map, options.sequential ? nullptr : &new_keyframe);
     if (!u) {
       LOG_WARN << "local mapping: keyframe " << kf->index << " rejected: " << u.message();
       return std::nullopt;
@@ -176,6 +181,7 @@ struct System::Impl {
       }
       was_lost = s == TrackingState::kLost;
       T = m.frame->T_world_camera;
+      maps.store(static_cast<std::uint64_t>(m.frame->map_index) + 1, std::memory_order_relaxed);
     }
     auto orThrow = [](const Status& st) {
       if (!st) throw std::runtime_error(st.message());
@@ -230,9 +236,11 @@ struct System::Impl {
 
   std::atomic<bool> new_keyframe{false};
   long long last_mapped = -1;  // frame index of the last keyframe sent to mapping
+  MapId current_map = Atlas::kWorldMap;  // local-mapping thread
+  int current_map_index = 0;
   std::set<int> object_ids;    // output thread
   bool started = false, finished = false, was_lost = false, maps_saved = false;
-  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0};
+  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0}, maps{1};
 };
 
 System::System(const StereoRig& rig, SystemParams params, SystemOptions options, RunWriter* writer,
@@ -287,7 +295,7 @@ RunSummary System::summary() const {
   s.tracking_losses = impl_->losses.load();
   s.frames_lost = impl_->frames_lost.load();
   s.objects = impl_->n_objects.load();
-  s.maps = 1;
+  s.maps = impl_->maps.load();
   s.mode = impl_->options.sequential ? "sequential" : "threaded";
   return s;
 }

@@ -319,7 +319,25 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
   out.timestamp = frame.timestamp;
   extractAndMatchStereo(frame.left, frame.right, &out);
 
-  const SE3 T_cw_pred = has_prev_ ? velocity_ * T_cw_prev_ : SE3::Identity();
+  // Lost for too long: start a new map at the predicted pose, so the trajectory stays in
+  // the same world frame as far as the constant-velocity prediction carries it.
+  int n_stereo = 0;
+  for (const Feature& f : out.features)
+    if (f.hasDepth()) ++n_stereo;
+  const bool restart = has_prev_ && lost_streak_ >= params_.new_map_after_lost && n_stereo >= params_.kf_min_points;
+  if (restart) {
+    anchor_ = velocity_ * T_cw_prev_;
+    has_prev_ = false;
+    velocity_ = SE3::Identity();
+    map_.clear();
+    dynamic_tracks_.clear();
+    labels_.clear();
+    prev_ = TrackedFrame();
+    ++map_index_;
+  }
+  out.map_index = map_index_;
+
+  const SE3 T_cw_pred = has_prev_ ? velocity_ * T_cw_prev_ : anchor_;
   {
     ScopedTimer t(profiler_, "track.temporal");
     associateTemporal(velocity_, params_.temporal_radius, &out);
@@ -328,7 +346,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
   SE3 T_cw = T_cw_pred;
   bool ok = false;
   if (!has_prev_) {
-    out.state = TrackingState::kInit;
+    out.state = restart ? TrackingState::kRelocalised : TrackingState::kInit;
     ok = true;
   } else if (estimateAndRefine(T_cw_pred, true, &out, &T_cw)) {
     ok = true;
@@ -371,6 +389,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
     kf_tracked_ = n_map;
   }
 
+  lost_streak_ = ok ? 0 : lost_streak_ + 1;
   if (has_prev_ && ok) velocity_ = T_cw * T_cw_prev_.inverse();
   T_cw_prev_ = T_cw;
   out.T_world_camera = T_cw.inverse();

@@ -39,6 +39,7 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readInt("refine_rounds", &refine_rounds);
   r.readInt("refine_iterations", &refine_iterations);
   r.readInt("min_inliers", &min_inliers);
+  r.readInt("new_map_after_lost", &new_map_after_lost);
   r.readDouble("accept_prior_ratio", &accept_prior_ratio);
   r.readUint("seed", &seed);
   r.readDouble("kf_min_tracked_ratio", &kf_min_tracked_ratio);
@@ -83,6 +84,7 @@ Status TrackerParams::check() const {
   need(refine_rounds >= 1 && refine_rounds <= 20, "Tracker.refine_rounds must be in [1, 20]");
   need(refine_iterations >= 1 && refine_iterations <= 100, "Tracker.refine_iterations must be in [1, 100]");
   need(min_inliers >= 3, "Tracker.min_inliers must be >= 3");
+  need(new_map_after_lost >= 1, "Tracker.new_map_after_lost must be >= 1");
   need(finite(accept_prior_ratio) && accept_prior_ratio >= 0, "Tracker.accept_prior_ratio must be >= 0");
   need(finite(kf_min_tracked_ratio) && kf_min_tracked_ratio >= 0 && kf_min_tracked_ratio <= 1,
        "Tracker.kf_min_tracked_ratio must be in [0, 1]");

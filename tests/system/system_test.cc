@@ -135,3 +135,46 @@ TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(SystemTest, LongLossStartsANewMapInTheAtlas) {
+  auto seq = openSequence(kSeq);
+  ASSERT_TRUE(seq.ok());
+  const std::string out = tmp("newmap");
+  std::filesystem::remove_all(out);
+  auto writer = RunWriter::create(out);
+  ASSERT_TRUE(writer.ok());
+  SystemParams params;
+  params.dense = false;
+  SystemOptions opts;
+  opts.sequential = true;
+  System system((*seq)->rig(), params, opts, writer->get(), nullptr);
+  ASSERT_TRUE(system.start());
+  // Frames 0..9, six black frames, then the sequence 20 frames later.
+  for (int i = 0; i < 24; ++i) {
+    InputFrame in;
+    const int src = i < 10 ? i : i + 10;
+    auto f = (*seq)->load(static_cast<std::size_t>(src));
+    ASSERT_TRUE(f.ok());
+    in.frame = std::move(f.value());
+    in.frame.index = static_cast<std::uint64_t>(i);
+    in.frame.timestamp = i / 15.0;
+    if (i >= 10 && i < 16) {
+      in.frame.left.setTo(0);
+      in.frame.right.setTo(0);
+    }
+    ASSERT_TRUE(system.feed(std::move(in)));
+  }
+  ASSERT_TRUE(system.finish());
+  const RunSummary s = system.summary();
+  EXPECT_EQ(s.maps, 2u);
+  EXPECT_EQ(s.tracking_losses, 1u);
+  EXPECT_GE(s.frames_lost, 5u);
+  EXPECT_EQ(s.frames_processed, 24u);
+  EXPECT_GE(system.keyframesMapped(), 3u);
+}
+
+}  // namespace
+}  // namespace dymslam

@@ -191,3 +191,49 @@ TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+
+TEST(Tracker, StartsANewMapAfterALongLossAndKeepsTheWorldFrame) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const std::string dir = kData + "/dev_corridor";
+  TrackerParams params;
+  params.new_map_after_lost = 3;
+  Tracker tracker(test::devRig(), params);
+  std::vector<TrackedFrame> out;
+  for (int i = 0; i < 20; ++i) {
+    StereoFrame f;
+    f.index = i;
+    // Frames 6..9 are black (a covered lens); frames 10.. resume the sequence 30 frames
+    // later, further than any search window reaches, so the old map cannot be found again.
+    const int src = i < 10 ? i : i + 30;
+    if (i >= 6 && i < 10) {
+      f.left = cv::Mat::zeros(376, 672, CV_8UC3);
+      f.right = f.left.clone();
+    } else {
+      f.left = cv::imread(test::framePath(dir, "image_2", src), cv::IMREAD_COLOR);
+      f.right = cv::imread(test::framePath(dir, "image_3", src), cv::IMREAD_COLOR);
+    }
+    out.push_back(tracker.track(f));
+  }
+  EXPECT_EQ(out[5].map_index, 0);
+  EXPECT_EQ(out[7].state, TrackingState::kLost);
+  int relocalised = -1;
+  for (int i = 10; i < 20; ++i)
+    if (out[i].state == TrackingState::kRelocalised && relocalised < 0) relocalised = i;
+  ASSERT_GE(relocalised, 10) << "no new map was started";
+  EXPECT_EQ(out[relocalised].map_index, 1);
+  EXPECT_TRUE(out[relocalised].is_keyframe);
+  // The new map is anchored at the predicted pose: no jump back to the origin.
+  const double jump = (out[relocalised].T_world_camera.translation() - out[5].T_world_camera.translation()).norm();
+  EXPECT_LT(jump, 0.6);
+  EXPECT_GT(out[relocalised].T_world_camera.translation().z(), 0.2);
+  // And it tracks again in the new map.
+  EXPECT_EQ(out[19].state, TrackingState::kOk);
+  EXPECT_EQ(out[19].map_index, 1);
+  // Frame-to-frame motion in the new map matches the ground truth's (about 4.6 cm/frame).
+  const double step = (out[19].T_world_camera.translation() - out[18].T_world_camera.translation()).norm();
+  EXPECT_NEAR(step, 0.046, 0.02);
+}
+
+}  // namespace dymslam

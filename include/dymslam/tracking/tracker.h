@@ -78,6 +78,9 @@ class Tracker {
   std::unordered_set<long> dynamic_tracks_;
   long next_track_id_ = 0;
   int frames_since_kf_ = 0;
+  int lost_streak_ = 0;                  // consecutive lost frames
+  int map_index_ = 0;
+  SE3 anchor_ = SE3::Identity();         // pose of the first frame of the current map (camera <- world)
   int kf_tracked_ = 0;
 };
 

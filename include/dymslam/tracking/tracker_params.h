@@ -47,6 +47,9 @@ struct TrackerParams {
   int refine_rounds = 4;             // (Gauss-Newton, reclassify inliers) rounds
   int refine_iterations = 8;         // Gauss-Newton iterations per round
   int min_inliers = 15;              // fewer: the frame is kLost
+  // After this many consecutive lost frames the tracker starts a new map at the predicted
+  // pose (state kRelocalised, map_index + 1) as soon as a frame has enough stereo features.
+  int new_map_after_lost = 5;
   double accept_prior_ratio = 0.7;   // skip RANSAC when the motion prediction explains this
                                      // fraction of the map matches (> 1: always RANSAC)
   std::uint32_t seed = 12345;        // RANSAC seed (per frame: seed + frame index)

@@ -43,6 +43,7 @@ struct TrackedFrame {
   std::vector<Feature> features;
   cv::Mat descriptors;        // CV_8U, one 32-byte row per feature
   bool is_keyframe = false;
+  int map_index = 0;          // which map of the run the pose belongs to (a new one after a loss)
   int n_inliers = 0;
   cv::Mat left_gray;          // CV_8UC1
 };
