@@ -81,10 +81,66 @@ MotionSegmenter::MotionSegmenter(SegmentationParams params) : params_(std::move(
 void MotionSegmenter::reset() {
   has_prev_ = false;
   history_.clear();
+  tracks_.clear();
+}
+
+std::vector<char> MotionSegmenter::updateDrift(const TrackedFrame& frame, const StereoRig& rig) {
+  std::vector<char> out(frame.features.size(), 0);
+  const int W = params_.drift_frames;
+  if (W <= 0) return out;
+  const Eigen::Matrix3d R_cw = frame.T_world_camera.linear().transpose();
+  const double s = params_.drift_sigma_px, z2_thr = params_.drift_z * params_.drift_z;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if (f.track_id < 0 || !f.hasDepth() || !f.p_cur.allFinite() || f.p_cur.z() <= 0) continue;
+    TrackHistory& h = tracks_[f.track_id];
+    h.samples.push_back({frame.index, frame.T_world_camera * f.p_cur, f.p_cur.z()});
+    while (!h.samples.empty() && h.samples.front().index + W <= frame.index) h.samples.pop_front();
+    if (static_cast<int>(h.samples.size()) < params_.drift_min_samples) continue;
+    // Weighted least-squares slope per axis of the current camera, stereo noise per sample.
+    double z2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      double sw = 0, st = 0, sq = 0;
+      std::vector<double> w(h.samples.size()), q(h.samples.size());
+      for (std::size_t k = 0; k < h.samples.size(); ++k) {
+        const TrackSample& t = h.samples[k];
+        const double sz = t.z * t.z / rig.bf() * s * std::sqrt(2.0);  // disparity: two image coordinates
+        const Eigen::Vector3d qc = R_cw * t.p_world;
+        const double lateral = a == 2 ? 0.0 : t.z / (a == 0 ? rig.fx : rig.fy) * s;
+        const double slope_of_z = a == 2 ? 1.0 : qc[a] / std::max(t.z, 1e-3);  // X = x/z * Z
+        const double var = lateral * lateral + slope_of_z * slope_of_z * sz * sz;
+        w[k] = 1.0 / std::max(var, 1e-12);
+        q[k] = qc[a];
+        sw += w[k];
+        st += w[k] * static_cast<double>(t.index);
+        sq += w[k] * q[k];
+      }
+      const double tm = st / sw, qm = sq / sw;
+      double stt = 0, stq = 0;
+      for (std::size_t k = 0; k < h.samples.size(); ++k) {
+        const double dt = static_cast<double>(h.samples[k].index) - tm;
+        stt += w[k] * dt * dt;
+        stq += w[k] * dt * (q[k] - qm);
+      }
+      if (stt <= 0) continue;
+      const double slope = stq / stt;
+      z2 += slope * slope * stt;  // slope^2 / var(slope)
+    }
+    out[i] = z2 > z2_thr;
+  }
+  if (frame.index % 16 == 0)  // forget tracks not seen within the window
+    for (auto it = tracks_.begin(); it != tracks_.end();)
+      it = it->second.samples.empty() || it->second.samples.back().index + W <= frame.index ? tracks_.erase(it)
+                                                                                            : std::next(it);
+  return out;
 }
 
 SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig) {
-  if (frame.state == TrackingState::kInit || (has_prev_ && frame.index <= prev_index_)) history_.clear();
+  if (frame.state == TrackingState::kInit || (has_prev_ && frame.index <= prev_index_)) {
+    history_.clear();
+    tracks_.clear();
+  }
+  const std::vector<char> drifting = updateDrift(frame, rig);
   has_prev_ = true;
   prev_index_ = frame.index;
   // Longer baseline: correspondences along the tracks with the frame baseline_frames back
@@ -111,13 +167,14 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
       f.has_prev = f.prev_has_depth = it != old->p_cam.end();
       if (f.has_prev) f.p_prev = it->second;
     }
-    res = segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera);
+    res = segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera, &drifting);
     res.baseline_frames = static_cast<int>(K);
   } else {
     std::optional<SE3> prior;
     if (prev && frame.state != TrackingState::kInit) prior = frame.T_world_camera.inverse() * prev->T_world_camera;
-    res = segment(frame, rig, prior);
+    res = segment(frame, rig, prior, prior ? &drifting : nullptr);
   }
+  res.drifting = drifting;
   history_.push_back(std::move(cur));
   while (history_.size() > K) history_.pop_front();
   return res;
@@ -125,6 +182,12 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
 
 SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig,
                                             const std::optional<SE3>& camera_T_cur_prev) {
+  return segment(frame, rig, camera_T_cur_prev, nullptr);
+}
+
+SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig,
+                                            const std::optional<SE3>& camera_T_cur_prev,
+                                            const std::vector<char>* drifting) {
   const auto t0 = std::chrono::steady_clock::now();
   SegmentationResult out;
   out.frame_index = frame.index;
@@ -144,6 +207,9 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
     obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
   }
   out.n_candidates = static_cast<int>(idx.size());
+  std::vector<char> moves(idx.size(), 0);  // per candidate: its track drifts
+  if (drifting && drifting->size() == frame.features.size())
+    for (std::size_t j = 0; j < idx.size(); ++j) out.n_drifting += moves[j] = (*drifting)[idx[j]];
   const double thr = params_.inlier_threshold_px;
   const int n = out.n_candidates;
   if (n >= std::max(params_.min_cluster_features, 3)) {
@@ -168,7 +234,7 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
         fam.residuals(motionToParams(T), all, r.data());
         std::vector<Eigen::Vector3d> src, o;
         for (int j = 0; j < n; ++j)
-          if (r[j] <= (it == 0 ? 2 : 1) * thr) {
+          if (r[j] <= (it == 0 ? 2 : 1) * thr && !moves[j]) {
             src.push_back(p_prev[j]);
             o.push_back(obs[j]);
           }
@@ -178,7 +244,7 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
       ego_model = motionToParams(T);
       fam.residuals(ego_model, all, r.data());
       std::vector<int> rest;
-      for (int j = 0; j < n; ++j) (r[j] <= thr ? static_pts : rest).push_back(j);
+      for (int j = 0; j < n; ++j) (r[j] <= thr && !moves[j] ? static_pts : rest).push_back(j);
       have_ego = static_cast<int>(static_pts.size()) >= std::max(params_.min_cluster_features, n / 5);
       if (have_ego && static_cast<int>(rest.size()) >= params_.min_cluster_features) {
         std::vector<Eigen::Vector3d> a, b, o;
@@ -227,10 +293,16 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
     for (std::size_t k = 0; k < moving.size(); ++k) {
       std::vector<int> keep = moving_members[k];
       if (have_ego) {
+        // a cluster mostly of drifting tracks is a slow object: its members stay
+        int n_moving = 0;
+        for (int j : keep) n_moving += moves[j];
+        const bool slow_object = n_moving >= params_.min_cluster_features &&
+                                 n_moving >= params_.drift_cluster_ratio * static_cast<double>(keep.size());
         r.resize(keep.size());
         fam.residuals(ego_model, keep, r.data());
         std::vector<int> mv;
-        for (std::size_t j = 0; j < keep.size(); ++j) (r[j] <= thr ? clusters[0].features : mv).push_back(keep[j]);
+        for (std::size_t j = 0; j < keep.size(); ++j)
+          (r[j] <= thr && !moves[keep[j]] && !slow_object ? clusters[0].features : mv).push_back(keep[j]);
         keep = std::move(mv);
       }
       if (static_cast<int>(keep.size()) < params_.min_cluster_features) continue;

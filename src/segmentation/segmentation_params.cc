@@ -84,6 +84,11 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("split_radius_px", &split_radius_px);
   r.readDouble("split_disparity_ratio", &split_disparity_ratio);
   r.readInt("baseline_frames", &baseline_frames);
+  r.readInt("drift_frames", &drift_frames);
+  r.readInt("drift_min_samples", &drift_min_samples);
+  r.readDouble("drift_sigma_px", &drift_sigma_px);
+  r.readDouble("drift_z", &drift_z);
+  r.readDouble("drift_cluster_ratio", &drift_cluster_ratio);
   r.readUint("seed", &seed);
   r.readInt("window_keyframes", &window_keyframes);
   r.readDouble("vote_decay", &vote_decay);
@@ -119,6 +124,12 @@ Status SegmentationParams::check() const {
   need(fin(split_radius_px) && split_radius_px > 0, "Segmentation.split_radius_px must be > 0");
   need(fin(split_disparity_ratio) && split_disparity_ratio >= 0, "Segmentation.split_disparity_ratio must be >= 0");
   need(baseline_frames >= 1 && baseline_frames <= 30, "Segmentation.baseline_frames must be in [1, 30]");
+  need(drift_frames >= 0 && drift_frames <= 100, "Segmentation.drift_frames must be in [0, 100]");
+  need(drift_min_samples >= 3 && drift_min_samples <= 100, "Segmentation.drift_min_samples must be in [3, 100]");
+  need(fin(drift_sigma_px) && drift_sigma_px > 0, "Segmentation.drift_sigma_px must be > 0");
+  need(fin(drift_z) && drift_z > 0, "Segmentation.drift_z must be > 0");
+  need(fin(drift_cluster_ratio) && drift_cluster_ratio >= 0 && drift_cluster_ratio <= 1,
+       "Segmentation.drift_cluster_ratio must be in [0, 1]");
   need(window_keyframes >= 0 && window_keyframes <= 50, "Segmentation.window_keyframes must be in [0, 50]");
   need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
   need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");

@@ -132,3 +132,44 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+// Multi-frame drift test: points that follow the camera (1 cm per frame relative to it, far
+// below the one-frame threshold at 4 m) are flagged after enough frames; static points not.
+TEST(MotionSegmenter, DriftTestFlagsSlowPointsOnly) {
+  const StereoRig rig = test::syntheticRig();
+  SegmentationParams p;
+  p.drift_frames = 15;
+  p.drift_sigma_px = 0.15;  // disparity noise 0.2 px as simulated
+  MotionSegmenter seg(p);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.2);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 40; ++i) pts.emplace_back(-1.5 + 0.075 * i, 0.3 * std::sin(i), 4 + 0.05 * i);
+  std::vector<char> last;
+  for (int f = 0; f < 15; ++f) {
+    TrackedFrame fr;
+    fr.index = f;
+    fr.state = f == 0 ? TrackingState::kInit : TrackingState::kOk;
+    fr.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.04 * f);
+    for (int i = 0; i < 40; ++i) {
+      Eigen::Vector3d pw = pts[i];
+      if (i < 10) pw.z() += 0.05 * f;  // follows the camera, 1 cm per frame faster
+      Feature ft;
+      ft.track_id = i;
+      const Eigen::Vector3d pc = fr.T_world_camera.inverse() * pw;
+      // noisy stereo: disparity noise -> depth noise
+      const double d = rig.bf() / pc.z() + noise(rng);
+      const double z = rig.bf() / d;
+      ft.p_cur = Eigen::Vector3d(pc.x() / pc.z() * z, pc.y() / pc.z() * z, z);
+      ft.depth = static_cast<float>(z);
+      fr.features.push_back(ft);
+    }
+    last = seg.updateDrift(fr, rig);
+  }
+  int moving = 0, static_flagged = 0;
+  for (int i = 0; i < 40; ++i) (i < 10 ? moving : static_flagged) += last[i];
+  EXPECT_GE(moving, 9);
+  EXPECT_EQ(static_flagged, 0);
+}
+}  // namespace dymslam

@@ -69,6 +69,8 @@ int main(int argc, char** argv) {
   Tracker tracker(rig, TrackerParams{});
   SegmentationParams sp;
   if (const char* k = std::getenv("SEG_BASELINE")) sp.baseline_frames = std::atoi(k);
+  if (const char* k = std::getenv("SEG_DRIFT_FRAMES")) sp.drift_frames = std::atoi(k);
+  if (const char* k = std::getenv("SEG_DRIFT_Z")) sp.drift_z = std::atof(k);
   MotionSegmenter segmenter(sp);
   ObjectTracker objects(sp);
   double sum_agree = 0, sum_labelled = 0, sum_time = 0, max_time = 0;
@@ -145,11 +147,13 @@ int main(int argc, char** argv) {
         pairs_by[{o.id, best}].push_back({fo->second.at(best), o.T_world_object});
     }
     int on_obj = 0, obj_static = 0;  // candidates on GT objects, and of these labelled static
+    int drift_on_obj = 0, drift_total = seg.n_drifting;  // drifting candidates on objects / all
     for (std::size_t k = 0; k < t.features.size(); ++k) {
       const int g = gtAt(static_cast<int>(k));
       if (g == 0 || g == 255 || !(t.features[k].has_prev && t.features[k].prev_has_depth && t.features[k].hasDepth())) continue;
       ++on_obj;
       obj_static += seg.labels[k] == 0;
+      drift_on_obj += !seg.drifting.empty() && seg.drifting[k];
     }
     const double share = labelled ? static_cast<double>(agree) / labelled : 0;
     if (seg.n_candidates > 0) {
@@ -161,8 +165,8 @@ int main(int argc, char** argv) {
       sum_n += seg.n_candidates;
     }
     if (!quiet) {
-      std::printf("frame %3d N=%4d clustered=%4d clusters=%zu on_gt_objects=%d of_these_static=%d agree=%.3f labelled=%.3f seg=%.1f ms objects:", i,
-                  seg.n_candidates, seg.n_clustered, seg.clusters.size(), on_obj, obj_static, share,
+      std::printf("frame %3d N=%4d clustered=%4d clusters=%zu drifting=%d/%d on_gt_objects=%d of_these_static=%d agree=%.3f labelled=%.3f seg=%.1f ms objects:", i,
+                  seg.n_candidates, seg.n_clustered, seg.clusters.size(), drift_on_obj, drift_total, on_obj, obj_static, share,
                   eligible ? static_cast<double>(labelled) / eligible : 0.0, seg.time_ms);
       for (const ObjectObservation& o : obj.objects) std::printf(" %d(%d)", o.id, o.n_inliers);
       std::printf("\n");

@@ -32,6 +32,8 @@ struct SegmentationResult {
   bool has_static = false;
   int n_candidates = 0;                 // features with both 3D points
   int n_clustered = 0;                  // of these, clustered by linkage directly (<= max_points)
+  std::vector<char> drifting;           // per feature: its track drifts (empty: test not run)
+  int n_drifting = 0;                   // candidates whose tracks drift (multi-frame test)
   int baseline_frames = 1;               // the motions map the frame this many frames back to this one
   double time_ms = 0;
 };
@@ -49,6 +51,17 @@ class MotionSegmenter {
   // Explicit prior T_cur_prev of the camera (nullopt: none; the largest cluster is static).
   SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig,
                              const std::optional<SE3>& camera_T_cur_prev);
+  // Same, with per-feature flags of tracks known to move (multi-frame drift test, or
+  // null): these are never static, and a moving cluster made mostly of them keeps the
+  // members that the ego-motion explains as well (slow objects).
+  SegmentationResult segment(const TrackedFrame& frame, const StereoRig& rig,
+                             const std::optional<SE3>& camera_T_cur_prev, const std::vector<char>* drifting);
+  // Multi-frame world-position drift of the features' tracks (stateful; called by
+  // segment(frame, rig)): per feature 1 when the track's world position, over the last
+  // params.drift_frames frames, moves with a velocity that is significant (weighted
+  // least-squares slope, stereo noise sigma_Z = Z^2/bf * drift_sigma_px) at the
+  // drift_z level. Updates the track histories with this frame.
+  std::vector<char> updateDrift(const TrackedFrame& frame, const StereoRig& rig);
   void reset();
   const SegmentationParams& params() const { return params_; }
 
@@ -64,7 +77,17 @@ class MotionSegmenter {
     std::unordered_map<long, Eigen::Vector3d> p_cam;  // track -> 3D in that camera frame
   };
 
+  struct TrackSample {
+    std::uint64_t index = 0;
+    Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+    double z = 0;
+  };
+  struct TrackHistory {
+    std::deque<TrackSample> samples;  // oldest first
+  };
+
   SegmentationParams params_;
+  std::unordered_map<long, TrackHistory> tracks_;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;
   std::deque<PastFrame> history_;  // oldest first

@@ -25,6 +25,11 @@ struct SegmentationParams {
   double split_radius_px = 50;      // moving clusters are split into connected parts: pixel radius
   double split_disparity_ratio = 0.5;  // and disparity difference <= 1 px + ratio * disparity
   int baseline_frames = 1;          // motions between the current frame and this many frames back
+  int drift_frames = 0;              // multi-frame drift test window (0: off; 15 finds slow objects)
+  int drift_min_samples = 6;        // track samples in the window needed for the test
+  double drift_sigma_px = 0.5;      // drift test: noise per image coordinate (pixels; disparity sqrt 2 x)
+  double drift_z = 5.0;             // significance of the track's world velocity (sigmas)
+  double drift_cluster_ratio = 0.5; // a moving cluster with this share of drifting tracks keeps them all
   std::uint32_t seed = 4242;        // per frame: seed + frame index
 
   // --- object tracking ---
