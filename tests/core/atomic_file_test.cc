@@ -1,5 +1,7 @@
 #include "dymslam/core/atomic_file.h"
 
+#include "common/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,8 +9,7 @@
 namespace dymslam {
 
 TEST(AtomicFileTest, WritesReplacesAndCreatesParents) {
-  const auto dir = std::filesystem::temp_directory_path() / "dymslam_atomic_test";
-  std::filesystem::remove_all(dir);
+  const std::filesystem::path dir = test::uniqueTempDir("dymslam_atomic_test");
   const std::string path = (dir / "a" / "b.txt").string();
   ASSERT_TRUE(writeFileAtomic(path, "first"));
   ASSERT_TRUE(writeFileAtomic(path, "second"));

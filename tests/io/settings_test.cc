@@ -6,6 +6,7 @@
 
 #include "dymslam/io/sequence.h"
 #include "dymslam/io/stereo_rectifier.h"
+#include "common/temp_dir.h"
 #include "io_test_util.h"
 #include "rectification_check.h"
 
@@ -179,7 +180,7 @@ namespace dymslam {
 
 TEST(SettingsWithoutCamera, KittiFallsBackToCalibTxt) {
   // A settings file with only module parameters must not replace calib.txt.
-  const std::string path = ::testing::TempDir() + "/module_only_settings.yaml";
+  const std::string path = test::uniqueTempDir("dymslam_settings") + "/module_only_settings.yaml";
   {
     std::ofstream f(path);
     f << "%YAML:1.0\nSystem.local_mapping: 0\n";

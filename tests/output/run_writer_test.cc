@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/temp_dir.h"
 #include "dymslam/core/atomic_file.h"
 
 namespace dymslam {
@@ -23,8 +24,7 @@ std::vector<std::string> lines(const std::string& path) {
 class RunWriterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (std::filesystem::temp_directory_path() / "dymslam_run_writer_test").string();
-    std::filesystem::remove_all(dir_);
+    dir_ = test::uniqueTempDir("dymslam_run_writer_test");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string dir_;

@@ -1,6 +1,8 @@
 // The dymslam_offline program: arguments, error messages, exit codes, outputs.
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -32,7 +34,9 @@ Proc run(const std::string& args) {
 }
 
 std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("dymslam_cli_test_" + name)).string();
+  // One unique directory per test process; names inside it tell the uses apart.
+  static const std::string base = dymslam::test::uniqueTempDir("dymslam_cli_test");
+  return base + "/" + name;
 }
 
 TEST(OfflineCliTest, HelpNamesTheOptions) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
+
 #include <filesystem>
 
 #include "dymslam/core/atomic_file.h"
@@ -65,7 +67,9 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
 }
 
 std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("dymslam_system_test_" + name)).string();
+  // One unique directory per test process; names inside it tell the uses apart.
+  static const std::string base = test::uniqueTempDir("dymslam_system_test");
+  return base + "/" + name;
 }
 
 TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
