@@ -62,6 +62,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("pre_filter_cap", &pre_filter_cap);
   r.readBool("three_way", &three_way);
   r.readBool("lr_check", &lr_check);
+  r.readBool("lr_check_full", &lr_check_full);
   r.readDouble("lr_max_diff", &lr_max_diff);
   r.readDouble("min_depth", &min_depth);
   r.readDouble("max_depth", &max_depth);

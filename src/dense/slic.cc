@@ -44,13 +44,12 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
   const int W = bgr.cols, H = bgr.rows, N = W * H;
 
   // Lab planes and inverse depth.
-  cv::Mat lab;
+  cv::Mat& lab = lab_;  // reused: fresh buffers cost page faults every frame
   if (bgr.channels() == 3) {
     cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
   } else {
-    cv::Mat c3;
-    cv::cvtColor(bgr, c3, cv::COLOR_GRAY2BGR);
-    cv::cvtColor(c3, lab, cv::COLOR_BGR2Lab);
+    cv::cvtColor(bgr, grey3_, cv::COLOR_GRAY2BGR);
+    cv::cvtColor(grey3_, lab, cv::COLOR_BGR2Lab);
   }
   L_.resize(N);
   A_.resize(N);
@@ -106,76 +105,82 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
     }
   const int K = static_cast<int>(C.size());
 
-  label_.assign(N, -1);
-  dist_.assign(N, FLT_MAX);
-  std::vector<Acc> acc(K);
   const int R = static_cast<int>(std::ceil(S));
   const int iters = params_.slic_iterations;
-  // Local restrict pointers: the compiler keeps them in registers (no reload of the members).
-  const float* __restrict Lp = L_.data();
-  const float* __restrict Ap = A_.data();
-  const float* __restrict Bp = B_.data();
-  const float* __restrict Ip = inv_.data();
-  float* __restrict Dp = dist_.data();
-  int* __restrict Kp = label_.data();
-  for (int it = 0; it <= iters; ++it) {
-    const bool final_pass = it == iters;
-    const int st = final_pass ? 1 : params_.slic_subsample;
-    std::fill(dist_.begin(), dist_.end(), FLT_MAX);
+  const int st = std::max(1, params_.slic_subsample);
+
+  // The iterations run on the subsampled grid (every st-th pixel in x and y), stored densely
+  // so that the inner loops vectorise; coordinates stay in full-resolution pixels.
+  const int Ws = (W + st - 1) / st, Hs = (H + st - 1) / st, Ns = Ws * Hs;
+  Ls_.resize(Ns);
+  As_.resize(Ns);
+  Bs_.resize(Ns);
+  Is_.resize(Ns);
+  Ms_.resize(Ns);
+  M_.resize(N);
+  for (int i = 0; i < N; ++i) M_[i] = inv_[i] > 0 ? 1.f : 0.f;
+  for (int ys = 0; ys < Hs; ++ys)
+    for (int xs = 0; xs < Ws; ++xs) {
+      const int i = ys * st * W + xs * st, j = ys * Ws + xs;
+      Ls_[j] = L_[i];
+      As_[j] = A_[i];
+      Bs_[j] = B_[i];
+      Is_[j] = inv_[i];
+      Ms_[j] = M_[i];
+    }
+  xcoord_.resize(std::max(W, Ws));
+  std::vector<Acc> acc(K);
+  // One assignment pass over a (w x h) plane whose pixel (xg, yg) lies at (xg*step, yg*step).
+  auto assign = [&](const float* __restrict Lp, const float* __restrict Ap, const float* __restrict Bp,
+                    const float* __restrict Ip, const float* __restrict Mp, int w, int h, int step, float* __restrict Dp, int* __restrict Kp) {
+    std::fill(Dp, Dp + w * h, FLT_MAX);
+    std::fill(Kp, Kp + w * h, -1);
+    float* __restrict X = xcoord_.data();
+    for (int x = 0; x < w; ++x) X[x] = static_cast<float>(x * step);
     for (int k = 0; k < K; ++k) {
-      const Centre& c = C[k];
+      const Centre c = C[k];
       const int icx = static_cast<int>(c.x), icy = static_cast<int>(c.y);
-      int x0 = std::max(0, icx - R), x1 = std::min(W - 1, icx + R);
-      int y0 = std::max(0, icy - R), y1 = std::min(H - 1, icy + R);
-      x0 = (x0 + st - 1) / st * st;
-      y0 = (y0 + st - 1) / st * st;
-      const bool cd = c.inv > 0;
-      for (int y = y0; y <= y1; y += st) {
-        const float dy = y - c.y;
+      const int x0 = (std::max(0, icx - R) + step - 1) / step, x1 = std::min(W - 1, icx + R) / step;
+      const int y0 = (std::max(0, icy - R) + step - 1) / step, y1 = std::min(H - 1, icy + R) / step;
+      const float cinv = c.inv > 0 ? c.inv : 0.f;
+      const float wdk = c.inv > 0 ? wd : 0.f;  // no depth at the centre: no depth term
+      const int xe = std::min(x1, w - 1), ye = std::min(y1, h - 1);
+      for (int yg = y0; yg <= ye; ++yg) {
+        const float dy = yg * step - c.y;
         const float dyy = dy * dy * ws;
-        const int row = y * W;
-        if (st == 1) {
-          for (int x = x0; x <= x1; ++x) {
-            const int i = row + x;
-            const float dL = Lp[i] - c.L, da = Ap[i] - c.a, db = Bp[i] - c.b;
-            const float dx = x - c.x;
-            const float di = (cd && Ip[i] > 0) ? Ip[i] - c.inv : 0.f;
-            const float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy + di * di * wd;
-            const bool better = d < Dp[i];
-            Dp[i] = better ? d : Dp[i];
-            Kp[i] = better ? k : Kp[i];
-          }
-          continue;
-        }
-        for (int x = x0; x <= x1; x += st) {
-          const int i = row + x;
+        const int row = yg * w;
+        for (int xg = x0; xg <= xe; ++xg) {
+          const int i = row + xg;
           const float dL = Lp[i] - c.L, da = Ap[i] - c.a, db = Bp[i] - c.b;
-          const float dx = x - c.x;
-          const float di = (cd && Ip[i] > 0) ? Ip[i] - c.inv : 0.f;
-          const float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy + di * di * wd;
-          if (d < Dp[i]) {
-            Dp[i] = d;
-            Kp[i] = k;
-          }
+          const float dx = X[xg] - c.x;
+          const float di = (Ip[i] - cinv) * Mp[i];  // Mp: 1 where the pixel has depth, else 0
+          const float d = (dL * dL + da * da + db * db) * wc + dx * dx * ws + dyy + di * di * wdk;
+          const float old = Dp[i];
+          Kp[i] = d < old ? k : Kp[i];
+          Dp[i] = std::min(d, old);
         }
       }
     }
-    if (final_pass) break;
+  };
+  dist_.resize(std::max(N, Ns));
+  labels_s_.resize(Ns);
+  for (int it = 0; it < iters; ++it) {
+    assign(Ls_.data(), As_.data(), Bs_.data(), Is_.data(), Ms_.data(), Ws, Hs, st, dist_.data(), labels_s_.data());
     for (Acc& a : acc) a = Acc();
-    for (int y = 0; y < H; y += st)
-      for (int x = 0; x < W; x += st) {
-        const int i = y * W + x;
-        const int k = label_[i];
+    for (int ys = 0; ys < Hs; ++ys)
+      for (int xs = 0; xs < Ws; ++xs) {
+        const int j = ys * Ws + xs;
+        const int k = labels_s_[j];
         if (k < 0) continue;
         Acc& a = acc[k];
-        a.L += L_[i];
-        a.a += A_[i];
-        a.b += B_[i];
-        a.x += x;
-        a.y += y;
+        a.L += Ls_[j];
+        a.a += As_[j];
+        a.b += Bs_[j];
+        a.x += xs * st;
+        a.y += ys * st;
         ++a.n;
-        if (inv_[i] > 0) {
-          a.inv += inv_[i];
+        if (Is_[j] > 0) {
+          a.inv += Is_[j];
           ++a.nd;
         }
       }
@@ -186,54 +191,64 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
               a.nd ? float(a.inv / a.nd) : 0.f};
     }
   }
+  // Final assignment at full resolution.
+  label_.resize(N);
+  assign(L_.data(), A_.data(), B_.data(), inv_.data(), M_.data(), W, H, 1, dist_.data(), label_.data());
 
   // Connectivity: 4-connected components; those smaller than S^2/4 join the adjacent
   // component most similar in colour and inverse depth.
-  relabel_.assign(N, -1);
+  // The component ids are written straight into the output label image; its buffer is reused
+  // when no caller still holds the previous one.
+  if (labels_buf_.rows != H || labels_buf_.cols != W || labels_buf_.type() != CV_32S || !labels_buf_.isContinuous() ||
+      labels_buf_.u == nullptr || labels_buf_.u->refcount > 1)
+    labels_buf_ = cv::Mat(H, W, CV_32S);  // (create() would reuse the shared buffer)
+  int* __restrict rl = labels_buf_.ptr<int>();
+  std::fill(rl, rl + N, -1);
   const int min_size = std::max(1, static_cast<int>(S * S / 4));
   int next = 0;
   std::vector<int> comp, cand;
   std::vector<Acc> fin;
   fin.reserve(K + 16);
-  const int nbx[4] = {-1, 1, 0, 0}, nby[4] = {0, 0, -1, 1};
-  auto add = [&](Acc& a, int i) {
-    a.L += L_[i];
-    a.a += A_[i];
-    a.b += B_[i];
-    a.x += i % W;
-    a.y += i / W;
-    ++a.n;
-    if (inv_[i] > 0) {
-      a.inv += inv_[i];
-      ++a.nd;
-    }
-  };
+  const int* __restrict ol = label_.data();
   for (int start = 0; start < N; ++start) {
-    if (relabel_[start] >= 0) continue;
-    const int old = label_[start];
+    if (rl[start] >= 0) continue;
+    const int old = ol[start];
     comp.clear();
     cand.clear();
     comp.push_back(start);
-    relabel_[start] = next;
+    rl[start] = next;
+    Acc a;
+    // A neighbour j of the component: joined when unvisited with the same label, else a
+    // candidate for the merge when it belongs to an earlier component.
+    auto visit = [&](int j) {
+      const int r = rl[j];
+      if (r >= 0) {
+        if (r != next && (cand.empty() || cand.back() != r) && std::find(cand.begin(), cand.end(), r) == cand.end())
+          cand.push_back(r);
+        return;
+      }
+      if (ol[j] != old) return;
+      rl[j] = next;
+      comp.push_back(j);
+    };
     for (std::size_t h = 0; h < comp.size(); ++h) {
       const int i = comp[h];
-      const int x = i % W, y = i / W;
-      for (int n = 0; n < 4; ++n) {
-        const int xx = x + nbx[n], yy = y + nby[n];
-        if (xx < 0 || xx >= W || yy < 0 || yy >= H) continue;
-        const int j = yy * W + xx;
-        if (relabel_[j] >= 0) {
-          if (relabel_[j] != next && std::find(cand.begin(), cand.end(), relabel_[j]) == cand.end())
-            cand.push_back(relabel_[j]);
-          continue;
-        }
-        if (label_[j] != old) continue;
-        relabel_[j] = next;
-        comp.push_back(j);
+      const int y = i / W, x = i - y * W;
+      a.L += L_[i];
+      a.a += A_[i];
+      a.b += B_[i];
+      a.x += x;
+      a.y += y;
+      ++a.n;
+      if (inv_[i] > 0) {
+        a.inv += inv_[i];
+        ++a.nd;
       }
+      if (x > 0) visit(i - 1);
+      if (x + 1 < W) visit(i + 1);
+      if (y > 0) visit(i - W);
+      if (y + 1 < H) visit(i + W);
     }
-    Acc a;
-    for (int i : comp) add(a, i);
     if (static_cast<int>(comp.size()) < min_size && !cand.empty()) {
       int best = cand[0];
       double best_d = DBL_MAX;
@@ -247,7 +262,7 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
         }
         if (d < best_d) best_d = d, best = c;
       }
-      for (int i : comp) relabel_[i] = best;
+      for (int i : comp) rl[i] = best;
       Acc& b = fin[best];
       b.L += a.L, b.a += a.a, b.b += a.b, b.x += a.x, b.y += a.y, b.inv += a.inv;
       b.n += a.n, b.nd += a.nd;
@@ -262,11 +277,7 @@ Result<Superpixels> SlicDepth::compute(const cv::Mat& bgr, const cv::Mat& depth,
   out.w_colour = wc;
   out.w_space = ws;
   out.w_depth = wd;
-  out.labels.create(H, W, CV_32S);
-  for (int y = 0; y < H; ++y) {
-    int* lp = out.labels.ptr<int>(y);
-    for (int x = 0; x < W; ++x) lp[x] = relabel_[y * W + x];
-  }
+  out.labels = labels_buf_;
   out.sp.resize(next);
   for (int k = 0; k < next; ++k) {
     const Acc& a = fin[k];

@@ -1,5 +1,6 @@
 #include "dymslam/dense/stereo_depth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -10,6 +11,8 @@ namespace dymslam {
 
 struct StereoDepth::Impl {
   cv::Ptr<cv::StereoSGBM> sgbm;
+  cv::Ptr<cv::StereoSGBM> sgbm_half;  // right disparities of the half-resolution LR check
+  int nd_half = 0;
   cv::Mat pad_a, pad_b, raw;
 };
 
@@ -21,6 +24,14 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DenseParams& params)
                                        /*disp12MaxDiff=*/-1, params.pre_filter_cap, params.uniqueness_ratio,
                                        params.speckle_window, params.speckle_range,
                                        params.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+  if (params.lr_check && !params.lr_check_full) {
+    impl_->nd_half = std::max(16, (params.num_disparities / 2 + 15) / 16 * 16);
+    const int bh = std::max(3, (b / 2) | 1);
+    impl_->sgbm_half = cv::StereoSGBM::create(
+        0, impl_->nd_half, bh, 8 * cn * bh * bh, 32 * cn * bh * bh, -1, params.pre_filter_cap, params.uniqueness_ratio,
+        params.speckle_window / 4, params.speckle_range,
+        params.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+  }
 }
 
 StereoDepth::~StereoDepth() { delete impl_; }
@@ -62,14 +73,36 @@ Result<DenseDepth> StereoDepth::compute(const cv::Mat& left, const cv::Mat& righ
   const short invalid = static_cast<short>((0 - 1) * 16);
 
   if (params_.lr_check) {
-    // Right-image disparities: SGBM on the mirrored pair (mirrored right as reference).
+    // Right-image disparities: SGBM on the mirrored pair (mirrored right as reference), at full
+    // or at half resolution (then scaled to full-resolution columns and disparities).
+    const bool full = params_.lr_check_full;
+    cv::Mat sl = gl, sr = gr;
+    if (!full) {
+      cv::resize(gl, sl, cv::Size((W + 1) / 2, (H + 1) / 2), 0, 0, cv::INTER_AREA);
+      cv::resize(gr, sr, sl.size(), 0, 0, cv::INTER_AREA);
+    }
     cv::Mat fl, fr;
-    cv::flip(gl, fl, 1);
-    cv::flip(gr, fr, 1);
-    cv::Mat dr_f = sgbmPadded(*impl_->sgbm, fr, fl, nd, &impl_->pad_a, &impl_->pad_b, &impl_->raw);
-    cv::Mat dr;
-    cv::flip(dr_f, dr, 1);
-    const int max_diff16 = static_cast<int>(std::lround(params_.lr_max_diff * 16));
+    cv::flip(sl, fl, 1);
+    cv::flip(sr, fr, 1);
+    cv::Mat dr_f = sgbmPadded(full ? *impl_->sgbm : *impl_->sgbm_half, fr, fl, full ? nd : impl_->nd_half,
+                              &impl_->pad_a, &impl_->pad_b, &impl_->raw);
+    cv::Mat dr_s;
+    cv::flip(dr_f, dr_s, 1);
+    cv::Mat dr = dr_s;
+    if (!full) {
+      // Nearest-neighbour up-sampling; disparities doubled (invalid ones stay negative).
+      dr.create(H, W, CV_16S);
+      for (int y = 0; y < H; ++y) {
+        const short* ps = dr_s.ptr<short>(std::min(y / 2, dr_s.rows - 1));
+        short* pd = dr.ptr<short>(y);
+        for (int x = 0; x < W; ++x) {
+          const short v = ps[std::min(x / 2, dr_s.cols - 1)];
+          pd[x] = v > 0 ? static_cast<short>(std::min(2 * v, 32767)) : v;
+        }
+      }
+    }
+    const double tol = params_.lr_max_diff + (full ? 0.0 : 1.0);
+    const int max_diff16 = static_cast<int>(std::lround(tol * 16));
     for (int y = 0; y < H; ++y) {
       short* pl = dl.ptr<short>(y);
       const short* pr = dr.ptr<short>(y);

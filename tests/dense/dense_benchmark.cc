@@ -56,16 +56,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", err.c_str());
     return 1;
   }
-  std::printf("%6s %9s %8s %9s %9s %8s %8s\n", "frame", "dense_ms", "slic_ms", "label_ms", "fusion_ms", "d<=1px", "density");
-  double sd = 0, ss = 0, sl = 0, sf = 0;
+  std::printf("%6s %9s %8s %9s %9s %8s %8s %8s %8s %8s\n", "frame", "dense_ms", "slic_ms", "label_ms", "fusion_ms",
+              "carve", "integr", "objects", "d<=1px", "density");
+  double sd = 0, ss = 0, sl = 0, sf = 0, sc = 0, si = 0, so = 0;
   for (const auto& k : m.keyframes) {
-    std::printf("%6d %9.1f %8.1f %9.2f %9.1f %8.3f %8.3f\n", k.frame, k.dense_ms, k.slic_ms, k.label_ms, k.fusion_ms,
-                k.disp_share1, k.disp_density);
+    std::printf("%6d %9.1f %8.1f %9.2f %9.1f %8.1f %8.1f %8.1f %8.3f %8.3f\n", k.frame, k.dense_ms, k.slic_ms,
+                k.label_ms, k.fusion_ms, k.carve_ms, k.integrate_ms, k.objects_ms, k.disp_share1, k.disp_density);
     sd += k.dense_ms, ss += k.slic_ms, sl += k.label_ms, sf += k.fusion_ms;
+    sc += k.carve_ms, si += k.integrate_ms, so += k.objects_ms;
   }
   const double n = m.keyframes.size();
-  std::printf("mean   %9.1f %8.1f %9.2f %9.1f   (%d keyframes, 672x376, 1 OpenCV thread)\n", sd / n, ss / n, sl / n,
-              sf / n, int(n));
+  std::printf("mean   %9.1f %8.1f %9.2f %9.1f %8.1f %8.1f %8.1f   (%d keyframes, 672x376, 1 OpenCV thread)\n", sd / n,
+              ss / n, sl / n, sf / n, sc / n, si / n, so / n, int(n));
   std::printf("non-keyframe labels (colour SLIC + vote): %.1f ms\n", m.nonkf_label_ms);
   std::printf("SGBM vs GT: %.1f %% of estimated pixels within 1 px, density %.1f %%\n", 100 * m.disp_share1,
               100 * m.disp_density);

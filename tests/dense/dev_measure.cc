@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 
@@ -17,8 +19,19 @@
 namespace dymslam::test {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+// Thread CPU time (the measurement is single-threaded): robust to other load on the machine.
+// DYMSLAM_WALL_CLOCK=1 measures wall time instead.
+struct Clock {
+  using time_point = double;  // ms
+  static double now() {
+    static const bool wall = std::getenv("DYMSLAM_WALL_CLOCK") != nullptr;
+    if (wall) return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  }
+};
+double ms(double a, double b) { return b - a; }
 
 std::string file(const std::string& dir, const char* sub, int i, const char* ext) {
   char b[64];
@@ -166,8 +179,13 @@ bool measureDevSequence(const std::string& dir, const DenseParams& params, const
     t.disp_density = acc.density();
     gt_pix += acc.gt_pixels, est += acc.estimated, good += acc.within_1px;
     const auto t2 = Clock::now();
-    map.update(d->depth, f.left, f.mask, poses[i], rig);
-    t.fusion_ms = ms(t2, Clock::now());
+    map.carve(d->depth, poses[i], rig);
+    const auto t3 = Clock::now();
+    map.integrate(d->depth, f.left, f.mask, poses[i], rig);
+    const auto t4 = Clock::now();
+    t.carve_ms = ms(t2, t3);
+    t.integrate_ms = ms(t3, t4);
+    t.fusion_ms = ms(t2, t4);
     out->keyframes.push_back(t);
     depth[i] = std::move(d.value());
     kf[i] = std::move(f);
@@ -210,7 +228,10 @@ bool measureDevSequence(const std::string& dir, const DenseParams& params, const
           masks[id] = projectModelMask(m.cloud().xyz, poses[i].inverse() * it->second, rig, p.object_voxel_size,
                                        p.projected_mask_splat, p.projected_mask_close, p.projected_mask_dilate);
         }
-      Result<FrameLabeler::Output> r = labeler.label(f.left, depth[i].depth, simulatedFeatures(f), masks);
+      const std::vector<LabelledPoint> pts = simulatedFeatures(f);
+      const auto tl = Clock::now();
+      Result<FrameLabeler::Output> r = labeler.label(f.left, depth[i].depth, pts, masks);
+      const double label_cpu = ms(tl, Clock::now());
       if (!r.ok()) return *error = r.message(), false;
       std::vector<int> ids;
       for (const auto& kv : objs) ids.push_back(kv.first);
@@ -221,9 +242,12 @@ bool measureDevSequence(const std::string& dir, const DenseParams& params, const
         it->second.integrate(depth[i].depth, f.left, r->labels, poses[i], T_wo, rig);
       }
       if (with_rule) {
-        out->keyframes[k].slic_ms = r->slic_ms;
-        out->keyframes[k].label_ms = r->label_ms;
-        out->keyframes[k].fusion_ms += ms(t0, Clock::now());
+        // The labeler's own split (wall time) applied to the measured time.
+        const double wall = r->slic_ms + r->label_ms;
+        out->keyframes[k].slic_ms = wall > 0 ? label_cpu * r->slic_ms / wall : label_cpu;
+        out->keyframes[k].label_ms = label_cpu - out->keyframes[k].slic_ms;
+        out->keyframes[k].objects_ms = ms(t0, Clock::now());
+        out->keyframes[k].fusion_ms += out->keyframes[k].objects_ms;
         out->rule_reverted += r->rule_reverted;
       }
       ++k;

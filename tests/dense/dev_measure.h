@@ -16,6 +16,7 @@ namespace dymslam::test {
 struct KeyframeTiming {
   int frame = 0;
   double dense_ms = 0, slic_ms = 0, label_ms = 0, fusion_ms = 0;
+  double carve_ms = 0, integrate_ms = 0, objects_ms = 0;  // parts of fusion_ms
   double disp_share1 = 0, disp_density = 0;  // SGBM vs GT
 };
 

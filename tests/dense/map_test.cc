@@ -119,6 +119,82 @@ TEST(StaticMap, CarvingRemovesSeenThroughPointsOnly) {
   EXPECT_EQ(m2.size(), s2);
 }
 
+// Carving visits only the blocks in view: its result must equal the per-voxel rule applied to
+// every voxel (brute force over the exported points), for views that see part of the map, none
+// of it (camera turned away) or have it behind them.
+TEST(StaticMap, CarvingInViewMatchesTheRuleOnEveryVoxel) {
+  const StereoRig rig = smallRig();
+  DenseParams p;
+  p.voxel_size = 0.02;
+  p.carve_min_votes = 1;
+  p.map_min_support = 1;
+  StaticVoxelMap map(p);
+  // A wide wall at 3 m seen from three positions along x (each view covers 4 m of it).
+  // Views that do not overlap: every voxel has the support 1 of its creation.
+  for (double x : {-4.1, 0.0, 4.1}) map.update(constDepth(rig, 3.0f), colourImage(rig), cv::Mat(), pose(0, {x, 0, 0}), rig);
+  const std::size_t all = map.size();
+  ASSERT_GT(all, 20000u);
+  // The rule for each voxel of a constant-depth view: its mean projects inside the image's inner
+  // part with a disparity above the observed one by more than the margin.
+  auto expectedRemoved = [&](const SE3& T, float z_obs) {
+    const SE3 T_cw = T.inverse();
+    int n = 0;
+    for (const auto& q : map.cloud(0).xyz) {
+      const Eigen::Vector3d pc = T_cw * q.cast<double>();
+      if (pc.z() <= p.min_depth) continue;
+      const long u = std::lround(rig.fx * pc.x() / pc.z() + rig.cx), v = std::lround(rig.fy * pc.y() / pc.z() + rig.cy);
+      const bool inside = u >= 1 && u < rig.width - 1 && v >= 1 && v < rig.height - 1;
+      n += inside && rig.bf() / pc.z() > rig.bf() / z_obs + p.carve_margin_disparity;
+    }
+    return n;
+  };
+  // Turned away (looking backwards) and standing behind the wall looking away: nothing carved.
+  EXPECT_EQ(expectedRemoved(pose(M_PI, {0, 0, 0}), 8.0f), 0);
+  EXPECT_EQ(map.carve(constDepth(rig, 8.0f), pose(M_PI, {0, 0, 0}), rig), 0);
+  EXPECT_EQ(map.carve(constDepth(rig, 8.0f), pose(0, {0, 0, 3.5}), rig), 0);
+  EXPECT_EQ(map.size(), all);
+  // Views that see part of the wall (one obliquely, turned by 70 degrees), observing beyond it.
+  std::size_t left = all;
+  for (const SE3& T : {pose(0.2, {1.0, 0.1, 0}), pose(1.2, {-3.0, 0, 0.5})}) {
+    const int expected = expectedRemoved(T, 6.0f);
+    EXPECT_GT(expected, 1000);
+    EXPECT_LT(expected, static_cast<int>(left) - 1000);  // part of the map is out of view
+    EXPECT_EQ(map.carve(constDepth(rig, 6.0f), T, rig), expected);
+    left -= expected;
+    EXPECT_EQ(map.size(), left);
+  }
+  EXPECT_EQ(map.cloud(0).size(), map.size());
+}
+
+// Statistical outlier removal: a few stray object pixels far in front of the object's face are
+// dropped, the face is kept; without the filter the strays stay (the test can fail).
+TEST(ObjectModelFusion, OutlierRemovalDropsStrayPoints) {
+  const StereoRig rig = smallRig();
+  auto fuse = [&](int outlier_k) {
+    DenseParams p;
+    p.object_voxel_size = 0.01;
+    p.object_outlier_k = outlier_k;
+    ObjectModel model(1, p);
+    cv::Mat depth = constDepth(rig, 5.0f);
+    cv::Mat labels(rig.height, rig.width, CV_32S, cv::Scalar(0));
+    labels(cv::Rect(40, 30, 80, 60)).setTo(1);
+    depth(cv::Rect(40, 30, 80, 60)).setTo(2.0f);
+    for (const cv::Point c : {cv::Point(30, 20), cv::Point(130, 100), cv::Point(20, 100)}) {
+      labels(cv::Rect(c.x - 2, c.y - 2, 5, 5)).setTo(1);  // small clusters at 1 m, far from the face
+      depth(cv::Rect(c.x - 2, c.y - 2, 5, 5)).setTo(1.0f);
+    }
+    model.integrate(depth, colourImage(rig), labels, SE3::Identity(), SE3::Identity(), rig);
+    int face = 0, stray = 0;
+    for (const auto& q : model.cloud().xyz) (std::abs(q.z() - 2.0) < 0.01 ? face : stray) += 1;
+    return std::make_pair(face, stray);
+  };
+  const auto [face0, stray0] = fuse(0);
+  const auto [face, stray] = fuse(16);
+  ASSERT_GT(stray0, 10);
+  EXPECT_EQ(stray, 0);
+  EXPECT_GT(face, 0.95 * face0);
+}
+
 TEST(ObjectModelFusion, PointsStayFixedInTheObjectFrame) {
   const StereoRig rig = smallRig();
   DenseParams p;

@@ -17,10 +17,11 @@ TEST(DenseParams, DefaultsPass) { EXPECT_TRUE(DenseParams().check().ok()); }
 TEST(DenseParams, LoadsKeys) {
   cv::FileStorage fs;
   DenseParams p;
-  ASSERT_TRUE(p.load(parse(&fs, "%YAML:1.0\nDense.num_disparities: 64\nDense.voxel_size: 0.03\nDense.lr_check: 0\n")).ok());
+  ASSERT_TRUE(p.load(parse(&fs, "%YAML:1.0\nDense.num_disparities: 64\nDense.voxel_size: 0.03\nDense.lr_check: 0\nDense.lr_check_full: 0\n")).ok());
   EXPECT_EQ(p.num_disparities, 64);
   EXPECT_DOUBLE_EQ(p.voxel_size, 0.03);
   EXPECT_FALSE(p.lr_check);
+  EXPECT_FALSE(p.lr_check_full);
 }
 
 TEST(DenseParams, ReportsEveryBadKey) {

@@ -144,6 +144,11 @@ TEST(StereoDepth, LrCheckRejectsOccludedBand) {
   const long without = wrongInBand(false), with = wrongInBand(true);
   EXPECT_LT(with, without);
   EXPECT_LT(with, 0.1 * 16 * 94);
+  // The half-resolution check rejects the band too.
+  params.lr_check_full = false;
+  const long half = wrongInBand(true);
+  EXPECT_LT(half, without);
+  EXPECT_LT(half, 0.1 * 16 * 94);
 }
 
 TEST(StereoDepth, RejectsBadInput) {

@@ -18,19 +18,23 @@ struct DenseParams {
   int pre_filter_cap = 31;
   bool three_way = true;          // MODE_SGBM_3WAY (else MODE_SGBM)
   bool lr_check = true;           // left-right consistency
+  bool lr_check_full = true;      // right disparities from a second SGBM on the mirrored pair at full
+                                  // resolution (twice the cost); false: at half resolution (~1/8 of
+                                  // the cost), tolerance lr_max_diff + 1 px
   double lr_max_diff = 1.0;       // px
   double min_depth = 0.3;         // metres; nearer/farther depths are dropped
   double max_depth = 30.0;
 
   // --- SLIC superpixels with depth ---
-  int slic_superpixels = 800;     // wanted number (grid step S = sqrt(W*H/n))
+  int slic_superpixels = 1200;    // wanted number (grid step S = sqrt(W*H/n)); 800 bled small objects
   int slic_iterations = 10;
   int slic_subsample = 2;         // pixel stride of the assignment during the iterations (1: full)
   double slic_nu = 10.0;          // colour normaliser N_u (Lab, 8-bit scale)
   double slic_nd = 0.04;          // inverse-depth normaliser N_d (1/m)
 
   // --- label assignment ---
-  int label_knn = 5;                     // superpixels without features: vote of k nearest labelled ones
+  int label_knn = 3;                     // superpixels without features: vote of k nearest labelled ones
+                                         // (larger k lets the static majority swallow small objects)
   bool projected_mask_rule = true;       // object superpixels must lie inside the projected object model
   double projected_mask_min_inside = 0.9;
   int projected_mask_min_points = 1000;   // smaller models do not apply the rule

@@ -46,7 +46,9 @@ class SlicDepth {
   DenseParams params_;
   // Scratch buffers reused between calls.
   std::vector<float> L_, A_, B_, inv_, dist_;
-  std::vector<int> label_, stack_, relabel_;
+  std::vector<float> M_, Ls_, As_, Bs_, Is_, Ms_, xcoord_;  // subsampled planes of the iterations
+  std::vector<int> label_, labels_s_;
+  cv::Mat lab_, grey3_, labels_buf_;
 };
 
 }  // namespace dymslam
