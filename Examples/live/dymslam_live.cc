@@ -278,6 +278,7 @@ int main(int argc, char** argv) {
   summary.frames_total = cs.delivered + cs.sequence_gaps;
   summary.frames_processed = counts.frames_processed;
   summary.frames_dropped = counts.frames_dropped + cs.dropped + cs.sequence_gaps;
+  summary.dense_frames_dropped = counts.dense_frames_dropped;
   summary.tracking_losses = counts.tracking_losses;
   summary.frames_lost = counts.frames_lost;
   summary.maps = counts.maps;

@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   const RunSummary counts = system.summary();
   summary.frames_processed = counts.frames_processed;
   summary.frames_dropped = counts.frames_dropped;
+  summary.dense_frames_dropped = counts.dense_frames_dropped;
   summary.tracking_losses = counts.tracking_losses;
   summary.frames_lost = counts.frames_lost;
   summary.maps = counts.maps;

@@ -76,6 +76,7 @@ std::string timingJson(const Profiler& profiler, const RunSummary& summary) {
   j["frames_processed"] = summary.frames_processed;
   j["frames_dropped"] = summary.frames_dropped;
   j["frames_skipped"] = summary.frames_skipped;
+  j["dense_frames_dropped"] = summary.dense_frames_dropped;
   j["wall_s"] = summary.wall_s;
   j["fps"] = summary.wall_s > 0 ? static_cast<double>(summary.frames_processed) / summary.wall_s : 0.0;
   j["stages"] = stages;
@@ -90,6 +91,7 @@ std::string summaryJson(const RunSummary& s) {
   j["frames_processed"] = s.frames_processed;
   j["frames_skipped"] = s.frames_skipped;
   j["frames_dropped"] = s.frames_dropped;
+  j["dense_frames_dropped"] = s.dense_frames_dropped;
   j["objects"] = s.objects;
   j["tracking_losses"] = s.tracking_losses;
   j["frames_lost"] = s.frames_lost;

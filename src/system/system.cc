@@ -292,6 +292,7 @@ RunSummary System::summary() const {
   RunSummary s;
   s.frames_processed = impl_->processed.load();
   s.frames_dropped = impl_->input->dropped();
+  s.dense_frames_dropped = impl_->to_dense ? impl_->to_dense->dropped() : 0;
   s.tracking_losses = impl_->losses.load();
   s.frames_lost = impl_->frames_lost.load();
   s.objects = impl_->n_objects.load();

@@ -34,6 +34,7 @@ struct RunSummary {
   std::uint64_t frames_processed = 0;  // frames that reached tracking
   std::uint64_t frames_skipped = 0;    // unreadable input frames skipped
   std::uint64_t frames_dropped = 0;    // live mode: dropped because the system fell behind
+  std::uint64_t dense_frames_dropped = 0;  // live mode: frames the dense stage skipped (no mask)
   std::uint64_t tracking_losses = 0;   // times tracking was lost (ok -> lost)
   std::uint64_t frames_lost = 0;       // frames without a pose estimate
   std::uint64_t maps = 0;              // maps in the Atlas (1 + restarts)
