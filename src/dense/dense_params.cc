@@ -1,59 +1,15 @@
 #include "dymslam/dense/dense_params.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "dymslam/core/param_reader.h"
+
 namespace dymslam {
-namespace {
-
-class Reader {
- public:
-  explicit Reader(const cv::FileNode& root) : root_(root) {}
-
-  void readInt(const char* name, int* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt()) return bad(name, "must be an integer");
-    *v = static_cast<int>(n);
-  }
-  void readDouble(const char* name, double* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
-    *v = static_cast<double>(n);
-  }
-  void readBool(const char* name, bool* v) {
-    cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1)) return bad(name, "must be 0 or 1");
-    *v = static_cast<int>(n) != 0;
-  }
-  const std::vector<std::string>& errors() const { return errors_; }
-
- private:
-  cv::FileNode node(const char* name) const {
-    if (root_.empty() || !root_.isMap()) return cv::FileNode();
-    return root_[std::string("Dense.") + name];
-  }
-  void bad(const char* name, const char* what) { errors_.push_back(std::string("Dense.") + name + " " + what); }
-
-  cv::FileNode root_;
-  std::vector<std::string> errors_;
-};
-
-std::string joinErrors(const std::string& head, const std::vector<std::string>& errors) {
-  std::ostringstream ss;
-  ss << head;
-  for (std::size_t i = 0; i < errors.size(); ++i) ss << (i ? "; " : "") << errors[i];
-  return ss.str();
-}
-
-}  // namespace
 
 Status DenseParams::load(const cv::FileNode& node) {
-  Reader r(node);
+  ParamReader r(node, "Dense.");
   r.readInt("num_disparities", &num_disparities);
   r.readInt("block_size", &block_size);
   r.readInt("uniqueness_ratio", &uniqueness_ratio);
@@ -91,7 +47,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("object_outlier_std", &object_outlier_std);
   r.readDouble("object_max_depth", &object_max_depth);
   r.readInt("object_label_border", &object_label_border);
-  if (!r.errors().empty()) return Error{joinErrors("bad dense settings: ", r.errors())};
+  if (!r.errors().empty()) return Error{joinMessages("bad dense settings: ", r.errors())};
   return check();
 }
 
@@ -137,7 +93,7 @@ Status DenseParams::check() const {
   need(pos(object_outlier_std), "Dense.object_outlier_std must be > 0");
   need(pos(object_max_depth), "Dense.object_max_depth must be > 0");
   need(object_label_border >= 0 && object_label_border <= 50, "Dense.object_label_border must be in [0, 50]");
-  if (!e.empty()) return Error{joinErrors("bad dense settings: ", e)};
+  if (!e.empty()) return Error{joinMessages("bad dense settings: ", e)};
   return Status::Ok();
 }
 

@@ -1,54 +1,12 @@
 #include "dymslam/segmentation/segmentation_params.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "dymslam/core/param_reader.h"
+
 namespace dymslam {
-namespace {
-
-class Reader {
- public:
-  explicit Reader(const cv::FileNode& root) : root_(root) {}
-  void readInt(const char* name, int* v) {
-    const cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt()) return bad(name, "must be an integer");
-    *v = static_cast<int>(n);
-  }
-  void readUint(const char* name, std::uint32_t* v) {
-    const cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isInt() || static_cast<int>(n) < 0) return bad(name, "must be a non-negative integer");
-    *v = static_cast<std::uint32_t>(static_cast<int>(n));
-  }
-  void readDouble(const char* name, double* v) {
-    const cv::FileNode n = node(name);
-    if (n.empty()) return;
-    if (!n.isReal() && !n.isInt()) return bad(name, "must be a number");
-    *v = static_cast<double>(n);
-  }
-  const std::vector<std::string>& errors() const { return errors_; }
-
- private:
-  cv::FileNode node(const char* name) const {
-    if (root_.empty() || !root_.isMap()) return cv::FileNode();
-    return root_[std::string("Segmentation.") + name];
-  }
-  void bad(const char* name, const char* what) { errors_.push_back(std::string("Segmentation.") + name + " " + what); }
-  cv::FileNode root_;
-  std::vector<std::string> errors_;
-};
-
-std::string join(const std::vector<std::string>& e) {
-  std::ostringstream ss;
-  ss << "bad segmentation settings: ";
-  for (std::size_t i = 0; i < e.size(); ++i) ss << (i ? "; " : "") << e[i];
-  return ss.str();
-}
-
-}  // namespace
 
 MultiModelParams SegmentationParams::engineParams(std::uint64_t frame_index) const {
   MultiModelParams p;
@@ -68,7 +26,7 @@ MultiModelParams SegmentationParams::engineParams(std::uint64_t frame_index) con
 }
 
 Status SegmentationParams::load(const cv::FileNode& node) {
-  Reader r(node);
+  ParamReader r(node, "Segmentation.");
   r.readInt("max_points", &max_points);
   r.readInt("n_hypotheses", &n_hypotheses);
   r.readInt("locality_k", &locality_k);
@@ -97,7 +55,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("confirm_frames", &confirm_frames);
   r.readDouble("reacquire_radius_m", &reacquire_radius_m);
   r.readDouble("object_huber_px", &object_huber_px);
-  if (!r.errors().empty()) return Error{join(r.errors())};
+  if (!r.errors().empty()) return Error{joinMessages("bad segmentation settings: ", r.errors())};
   return check();
 }
 
@@ -137,7 +95,7 @@ Status SegmentationParams::check() const {
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
   need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
   need(fin(object_huber_px) && object_huber_px > 0, "Segmentation.object_huber_px must be > 0");
-  if (!e.empty()) return Error{join(e)};
+  if (!e.empty()) return Error{joinMessages("bad segmentation settings: ", e)};
   return Status::Ok();
 }
 
