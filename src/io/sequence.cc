@@ -66,6 +66,7 @@ Result<StereoFrame> FileSequence::load(size_t i) const {
 }
 
 bool settingsHaveCamera(const std::string& path) {
+  if (!isRegularFile(path)) return true;  // reported by the settings loader
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
     if (!fs.isOpened()) return true;

@@ -1,5 +1,7 @@
 #include "dymslam/system/system.h"
 
+#include <filesystem>
+
 #include <opencv2/core/persistence.hpp>
 
 #include "dymslam/core/param_reader.h"
@@ -43,6 +45,9 @@ Status SystemParams::check() const {
 Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
   SystemParams p;
   if (yaml_path.empty()) return p;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(yaml_path, ec))
+    return Error{"settings file '" + yaml_path + "' does not exist"};
   cv::FileStorage fs;
   try {
     if (!fs.open(yaml_path, cv::FileStorage::READ))
