@@ -35,7 +35,7 @@ struct System::Impl {
         tracker(rig, params.tracker, prof),
         mapper(&atlas, rig, params.mapping, prof),
         segmenter(params.segmenter),
-        objects(params.segmenter) {
+        object_tracker(params.segmenter) {
     const std::size_t cap = options.sequential ? 2 : params.queue_capacity;
     const StopToken token = StopToken::followingSignals();
     input = std::make_shared<Queue<InputFrame>>(cap, options.input_policy, "input");
@@ -141,7 +141,7 @@ struct System::Impl {
     }();
     auto result = [&] {
       ScopedTimer t(profiler, "seg.objects");
-      return std::make_shared<const ObjectFrameResult>(objects.update(*m.frame, seg, rig));
+      return std::make_shared<const ObjectFrameResult>(object_tracker.update(*m.frame, seg, rig));
     }();
     // The frame with its features labelled (0 static, k object k, -1 unknown).
     auto labelled = std::make_shared<TrackedFrame>(*m.frame);
@@ -220,7 +220,7 @@ struct System::Impl {
   Atlas atlas;
   LocalMapper mapper;
   MotionSegmenter segmenter;
-  ObjectTracker objects;
+  ObjectTracker object_tracker;
   std::unique_ptr<DenseStage> dense_stage;
 
   std::shared_ptr<Queue<InputFrame>> input;

@@ -155,6 +155,27 @@ int main(int argc, char** argv) {
       obj_static += seg.labels[k] == 0;
       drift_on_obj += !seg.drifting.empty() && seg.drifting[k];
     }
+    if (std::getenv("SEG_PER_GT")) {  // per GT object: features, 3D-3D candidates, their labels
+      std::map<int, std::map<int, int>> lab;  // gt -> label -> count (candidates only)
+      std::map<int, std::pair<int, int>> cnt;  // gt -> (features, candidates)
+      for (std::size_t k = 0; k < t.features.size(); ++k) {
+        const int g = gtAt(static_cast<int>(k));
+        if (g == 0 || g == 255) continue;
+        ++cnt[g].first;
+        const Feature& ft = t.features[k];
+        if (!(ft.has_prev && ft.prev_has_depth && ft.hasDepth() && ft.u_right >= 0)) continue;
+        ++cnt[g].second;
+        ++lab[g][seg.labels[k]];
+      }
+      std::printf("  f%d", i);
+      for (const auto& [g, c] : cnt) {
+        std::printf(" | gt%d feats=%d cand=%d labels:", g, c.first, c.second);
+        for (const auto& [l, m] : lab[g]) std::printf(" %d:%d", l, m);
+      }
+      std::printf(" | clusters:");
+      for (const MotionCluster& mc : seg.clusters) std::printf(" %d(%zu)", mc.label, mc.features.size());
+      std::printf("\n");
+    }
     const double share = labelled ? static_cast<double>(agree) / labelled : 0;
     if (seg.n_candidates > 0) {
       ++frames;
