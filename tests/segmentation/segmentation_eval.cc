@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_BASELINE")) sp.baseline_frames = std::atoi(k);
   if (const char* k = std::getenv("SEG_DRIFT_FRAMES")) sp.drift_frames = std::atoi(k);
   if (const char* k = std::getenv("SEG_DRIFT_Z")) sp.drift_z = std::atof(k);
+  if (const char* k = std::getenv("SEG_MIN_CLUSTER")) sp.min_cluster_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_MIN_OBJECT")) sp.min_object_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_THR")) sp.inlier_threshold_px = std::atof(k);
+  if (const char* k = std::getenv("SEG_SPLIT")) sp.split_radius_px = std::atof(k);
   MotionSegmenter segmenter(sp);
   ObjectTracker objects(sp);
   double sum_agree = 0, sum_labelled = 0, sum_time = 0, max_time = 0;
@@ -163,6 +167,9 @@ int main(int argc, char** argv) {
         if (g == 0 || g == 255) continue;
         ++cnt[g].first;
         const Feature& ft = t.features[k];
+        if (std::getenv("SEG_PER_GT_WHY"))
+          std::printf("    gt%d f(%.0f,%.0f) prev=%d pdepth=%d depth=%d ur=%.1f lab=%d\n", g, ft.kp.pt.x, ft.kp.pt.y, ft.has_prev,
+                      ft.prev_has_depth, ft.hasDepth(), ft.u_right, seg.labels[k]);
         if (!(ft.has_prev && ft.prev_has_depth && ft.hasDepth() && ft.u_right >= 0)) continue;
         ++cnt[g].second;
         ++lab[g][seg.labels[k]];
