@@ -20,7 +20,7 @@ namespace dymslam {
 namespace {
 
 using test::pathPose;
-using test::testRig;
+using test::devRig;
 
 struct Scene {
   std::unique_ptr<Atlas> atlas = std::make_unique<Atlas>();
@@ -34,7 +34,7 @@ struct Scene {
 };
 
 struct SceneSpec {
-  StereoRig rig = testRig();  // dev_corridor's: fx 350, baseline 0.12 m (bf = 42 px m)
+  StereoRig rig = devRig();  // dev_corridor's: fx 350, baseline 0.12 m (bf = 42 px m)
   int n_points = 300;
   int n_kf = 7;
   double noise_px = 0.5;
@@ -48,7 +48,7 @@ struct SceneSpec {
 
 // A rig with a wider baseline and longer focal length (bf = 150 px m).
 StereoRig wideRig() {
-  StereoRig r = testRig();
+  StereoRig r = devRig();
   r.fx = r.fy = 500;
   r.baseline = 0.3;
   return r;
@@ -183,7 +183,7 @@ TEST(LocalBundleAdjuster, NoiseFreeSceneConvergesExactlyAndFindsEveryOutlier) {
   Scene sc = makeScene(s);
   BaParams p;
   p.max_iterations = 50;
-  LocalBundleAdjuster ba(testRig(), p);
+  LocalBundleAdjuster ba(devRig(), p);
   const BaResult r = ba.run(*sc.map);
   double t1, r1;
   poseErrors(sc, &t1, &r1);
@@ -222,9 +222,9 @@ TEST(LocalBundleAdjuster, DenseSchurGivesTheSameSolution) {
   Scene b = makeScene(s);
   BaParams p;
   p.max_iterations = 30;
-  const BaResult ra = LocalBundleAdjuster(testRig(), p).run(*a.map);
+  const BaResult ra = LocalBundleAdjuster(devRig(), p).run(*a.map);
   p.dense_schur = true;
-  const BaResult rb = LocalBundleAdjuster(testRig(), p).run(*b.map);
+  const BaResult rb = LocalBundleAdjuster(devRig(), p).run(*b.map);
   EXPECT_FALSE(rb.sparse);
   EXPECT_EQ(ra.outliers_removed, rb.outliers_removed);
   for (KeyframeId id : a.kfs) {
@@ -240,7 +240,7 @@ TEST(LocalBundleAdjuster, AbortFlagStopsEarly) {
   Scene b = makeScene(s);
   BaParams p;
   p.max_iterations = 20;
-  LocalBundleAdjuster ba(testRig(), p);
+  LocalBundleAdjuster ba(devRig(), p);
   std::atomic<bool> go(false), stop(true);
   const BaResult full = ba.run(*a.map, &go);
   const BaResult cut = ba.run(*b.map, &stop);
@@ -260,7 +260,7 @@ TEST(LocalBundleAdjuster, AbortFromAnotherThread) {
   BaParams p;
   p.max_iterations = 200;
   p.second_pass = false;
-  LocalBundleAdjuster ba(testRig(), p);
+  LocalBundleAdjuster ba(devRig(), p);
   std::atomic<bool> stop(false);
   // The flag is raised while the solve runs; with 200 iterations allowed the solve would otherwise
   // run to convergence (which also ends it, so only "no crash and consistent" is certain).
@@ -278,7 +278,7 @@ TEST(LocalBundleAdjuster, CommitIsSafeWhileAnotherThreadTakesSnapshots) {
   SceneSpec s;
   s.seed = 8;
   Scene sc = makeScene(s);
-  LocalBundleAdjuster ba(testRig(), BaParams{});
+  LocalBundleAdjuster ba(devRig(), BaParams{});
   std::atomic<bool> done(false);
   std::atomic<int> n(0), bad(0);
   std::thread reader([&] {
@@ -306,7 +306,7 @@ TEST(LocalBundleAdjuster, TimeBudgetIsRespected) {
   p.max_iterations = 1000;
   p.time_budget_ms = 5;
   p.second_pass = false;
-  LocalBundleAdjuster ba(testRig(), p);
+  LocalBundleAdjuster ba(devRig(), p);
   const BaResult r = ba.run(*a.map);
   // Ceres checks the limit once per iteration; one iteration of this problem is a few ms.
   EXPECT_LT(r.time_ms, 60);
@@ -319,7 +319,7 @@ TEST(LocalBundleAdjuster, OutsideKeyframesAreFixed) {
   const SE3 T1 = sc.map->keyframe(sc.kfs[1])->T_world_kf;
   BaParams p;
   p.window_size = 7;  // keyframes 2..8 move; 0 and 1 observe window points and are fixed
-  LocalBundleAdjuster ba(testRig(), p);
+  LocalBundleAdjuster ba(devRig(), p);
   const BaResult r = ba.run(*sc.map);
   EXPECT_EQ(r.keyframes_optimised, 7);
   EXPECT_EQ(r.keyframes_fixed, 2);

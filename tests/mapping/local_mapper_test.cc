@@ -13,12 +13,12 @@
 namespace dymslam {
 namespace {
 
-using test::testRig;
+using test::devRig;
 
 // A world of points along a corridor-like path; keyframe i sees each visible point as a
 // feature whose track id is the point's index (plus `track_offset` for re-detections).
 struct World {
-  StereoRig rig = testRig();
+  StereoRig rig = devRig();
   std::vector<Eigen::Vector3d> points;
   std::vector<Descriptor> desc;
   std::mt19937 rng{3};

@@ -14,7 +14,7 @@ using mapping_internal::PinholeStereo;
 using mapping_internal::StereoReprojectionCost;
 
 PinholeStereo cam() {
-  const StereoRig r = test::testRig();
+  const StereoRig r = test::devRig();
   return PinholeStereo{r.fx, r.fy, r.cx, r.cy, r.bf()};
 }
 
@@ -73,7 +73,7 @@ TEST(ReprojectionCost, AnalyticJacobiansMatchNumericDerivatives) {
 }
 
 TEST(ReprojectionCost, ZeroAtTheTrueProjectionAndWhitened) {
-  const StereoRig rig = test::testRig();
+  const StereoRig rig = test::devRig();
   const Eigen::Vector3d pc(0.5, -0.3, 4.0);
   Eigen::Vector3d z;
   ASSERT_TRUE(test::project(rig, pc, &z));

@@ -10,20 +10,11 @@
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
+#include "common/dev_rig.h"
 
 namespace dymslam {
 namespace test {
 
-inline StereoRig testRig() {
-  StereoRig r;
-  r.width = 672;
-  r.height = 376;
-  r.fx = r.fy = 350;
-  r.cx = 335.5;
-  r.cy = 187.5;
-  r.baseline = 0.12;
-  return r;
-}
 
 // (u_l, v, u_r) of a camera point; false when behind or outside the image.
 inline bool project(const StereoRig& rig, const Eigen::Vector3d& pc, Eigen::Vector3d* z) {

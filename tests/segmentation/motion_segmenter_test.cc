@@ -15,7 +15,7 @@ TEST(RigidMotion, AlignAndRefineRecoverTheMotion) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   const SE3 T = test::makePose(0.1, Eigen::Vector3d(0.2, -0.05, 0.3));
-  const StereoRig rig = test::syntheticRig();
+  const StereoRig rig = test::devRig();
   std::vector<Eigen::Vector3d> a, b, obs;
   for (int i = 0; i < 30; ++i) {
     a.push_back(Eigen::Vector3d(u(rng), u(rng) * 0.5, 5 + u(rng)));
@@ -72,7 +72,7 @@ TEST(MotionSegmenter, StaticAndTwoObjects) {
     const test::SynthFrame sf = threeMotions(seed, 0.1);
     MotionSegmenter seg;
     const SE3 prior = sf.frame.T_world_camera.inverse() * test::makePose(0, Eigen::Vector3d::Zero());
-    const SegmentationResult res = seg.segment(sf.frame, test::syntheticRig(), prior);
+    const SegmentationResult res = seg.segment(sf.frame, test::devRig(), prior);
     int n_static = 0;
     for (int l : sf.gt_label) n_static += l == 0;
     EXPECT_GE(n_static, 250) << "scene too small";
@@ -92,7 +92,7 @@ TEST(MotionSegmenter, EgoMotionWithoutPriorIsTheLargestCluster) {
   const test::SynthFrame sf = threeMotions(4, 0.0);
   MotionSegmenter seg;
   TrackedFrame f = sf.frame;
-  const SegmentationResult res = seg.segment(f, test::syntheticRig(), std::nullopt);
+  const SegmentationResult res = seg.segment(f, test::devRig(), std::nullopt);
   ASSERT_TRUE(res.has_static);
   int agree = 0;
   for (int i : res.clusters[0].features) agree += sf.gt_label[i] == 0;
@@ -104,7 +104,7 @@ TEST(MotionSegmenter, FewFeaturesGiveNoClusters) {
   TrackedFrame f = sf.frame;
   f.features.resize(5);
   MotionSegmenter seg;
-  const SegmentationResult res = seg.segment(f, test::syntheticRig());
+  const SegmentationResult res = seg.segment(f, test::devRig());
   EXPECT_TRUE(res.clusters.empty());
   EXPECT_EQ(res.labels, std::vector<int>(5, -1));
 }
@@ -137,7 +137,7 @@ namespace dymslam {
 // Multi-frame drift test: points that follow the camera (1 cm per frame relative to it, far
 // below the one-frame threshold at 4 m) are flagged after enough frames; static points not.
 TEST(MotionSegmenter, DriftTestFlagsSlowPointsOnly) {
-  const StereoRig rig = test::syntheticRig();
+  const StereoRig rig = test::devRig();
   SegmentationParams p;
   p.drift_frames = 15;
   p.drift_sigma_px = 0.15;  // disparity noise 0.2 px as simulated

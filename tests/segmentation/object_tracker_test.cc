@@ -25,7 +25,7 @@ SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthOb
   SeqRun run;
   MotionSegmenter seg;
   ObjectTracker tracker;
-  const StereoRig rig = test::syntheticRig();
+  const StereoRig rig = test::devRig();
   for (int f = 0; f < n_frames; ++f) {
     const test::SynthFrame sf = seq.frame(f, 0.05);
     const SegmentationResult s = seg.segment(sf.frame, rig);

@@ -42,7 +42,7 @@ double ms(std::chrono::steady_clock::time_point t0) {
 
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
-  const StereoRig rig = test::syntheticRig();
+  const StereoRig rig = test::devRig();
   std::printf("engine alone (all correspondences clustered, no ego prior): time per call, misclassification\n");
   std::printf("%6s %6s %10s %8s %8s\n", "N", "M", "ms/call", "models", "miscl");
   for (int n : {100, 200, 400, 600, 800}) {

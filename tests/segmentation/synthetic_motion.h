@@ -13,19 +13,10 @@
 
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/tracking/types.h"
+#include "common/dev_rig.h"
 
 namespace dymslam::test {
 
-inline StereoRig syntheticRig() {
-  StereoRig rig;
-  rig.width = 672;
-  rig.height = 376;
-  rig.fx = rig.fy = 350;
-  rig.cx = 335.5;
-  rig.cy = 187.5;
-  rig.baseline = 0.12;
-  return rig;
-}
 
 inline SE3 makePose(double yaw, const Eigen::Vector3d& t) {
   SE3 T = SE3::Identity();
@@ -84,7 +75,7 @@ class SyntheticSequence {
     out.frame.state = f == 0 ? TrackingState::kInit : TrackingState::kOk;
     out.frame.is_keyframe = f % 3 == 0;
     const SE3 T_cw = camera(f).inverse();
-    const StereoRig rig = syntheticRig();
+    const StereoRig rig = devRig();
     std::normal_distribution<double> noise(0, noise_px_);
     std::uniform_real_distribution<double> u01(0, 1);
     std::map<long, Meas> cur;

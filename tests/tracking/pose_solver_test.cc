@@ -3,20 +3,12 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include "common/dev_rig.h"
 
 namespace dymslam {
 namespace {
 
-StereoRig rig() {
-  StereoRig r;
-  r.width = 672;
-  r.height = 376;
-  r.fx = r.fy = 350;
-  r.cx = 335.5;
-  r.cy = 187.5;
-  r.baseline = 0.12;
-  return r;
-}
+StereoRig rig() { return test::devRig(); }
 
 SE3 makePose(double rx, double ry, double rz, double tx, double ty, double tz) {
   SE3 T = SE3::Identity();

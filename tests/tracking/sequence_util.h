@@ -14,6 +14,7 @@
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
+#include "common/dev_rig.h"
 
 namespace dymslam::test {
 
@@ -41,16 +42,6 @@ inline bool loadPoses(const std::string& path, std::vector<SE3>* poses) {
   return true;
 }
 
-inline StereoRig devRig() {
-  StereoRig rig;
-  rig.width = 672;
-  rig.height = 376;
-  rig.fx = rig.fy = 350;
-  rig.cx = 335.5;
-  rig.cy = 187.5;
-  rig.baseline = 0.12;
-  return rig;
-}
 
 struct TrajectoryErrors {
   double ate_rmse_m = 0;       // after SE(3) alignment

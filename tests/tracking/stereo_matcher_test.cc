@@ -7,20 +7,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dymslam/tracking/features.h"
+#include "common/dev_rig.h"
 
 namespace dymslam {
 namespace {
 
-StereoRig rig() {
-  StereoRig r;
-  r.width = 672;
-  r.height = 376;
-  r.fx = r.fy = 350;
-  r.cx = 335.5;
-  r.cy = 187.5;
-  r.baseline = 0.12;
-  return r;
-}
+StereoRig rig() { return test::devRig(); }
 
 // A smooth random texture sampled at (x + shift, y): a rectified pair of a
 // fronto-parallel plane with disparity `shift` (left pixel u is at u - shift on the right).
