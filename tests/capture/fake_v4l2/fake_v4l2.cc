@@ -22,57 +22,37 @@
 
 using namespace fake_v4l2;
 
+// The part every open variant shares: read the optional mode argument, then serve the
+// fake device's path ourselves (openFake returns -2 for any other path).
+#define FAKE_OPEN_PROLOGUE()                \
+  mode_t mode = 0;                          \
+  if (flags & (O_CREAT | O_TMPFILE)) {      \
+    va_list ap;                             \
+    va_start(ap, flags);                    \
+    mode = va_arg(ap, mode_t);              \
+    va_end(ap);                             \
+  }                                         \
+  if (const int fd = openFake(path, flags); fd != -2) return fd
+
 extern "C" {
 
 int open(const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
-  const int fd = openFake(path, flags);
-  if (fd != -2) return fd;
+  FAKE_OPEN_PROLOGUE();
   return real<OpenFn>("open")(path, flags, mode);
 }
 
 int open64(const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
-  const int fd = openFake(path, flags);
-  if (fd != -2) return fd;
+  FAKE_OPEN_PROLOGUE();
   return real<OpenFn>("open64")(path, flags, mode);
 }
 
 int openat(int dirfd, const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
-  const int fd = openFake(path, flags);
-  if (fd != -2) return fd;
+  FAKE_OPEN_PROLOGUE();
   return real<OpenatFn>("openat")(dirfd, path, flags, mode);
 }
 
 int openat64(int dirfd, const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
-  const int fd = openFake(path, flags);
-  if (fd != -2) return fd;
+  FAKE_OPEN_PROLOGUE();
   return real<OpenatFn>("openat64")(dirfd, path, flags, mode);
 }
 
