@@ -38,7 +38,6 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("ransac_iterations", &ransac_iterations);
   r.readInt("min_cluster_features", &min_cluster_features);
   r.readDouble("merge_inlier_ratio", &merge_inlier_ratio);
-  r.readDouble("static_merge_ratio", &static_merge_ratio);
   r.readDouble("split_radius_px", &split_radius_px);
   r.readDouble("split_disparity_ratio", &split_disparity_ratio);
   r.readInt("baseline_frames", &baseline_frames);
@@ -77,8 +76,6 @@ Status SegmentationParams::check() const {
   need(min_cluster_features >= 3, "Segmentation.min_cluster_features must be >= 3");
   need(fin(merge_inlier_ratio) && merge_inlier_ratio > 0 && merge_inlier_ratio <= 1,
        "Segmentation.merge_inlier_ratio must be in (0, 1]");
-  need(fin(static_merge_ratio) && static_merge_ratio > 0 && static_merge_ratio <= 1.0001,
-       "Segmentation.static_merge_ratio must be in (0, 1]");
   need(fin(split_radius_px) && split_radius_px > 0, "Segmentation.split_radius_px must be > 0");
   need(fin(split_disparity_ratio) && split_disparity_ratio >= 0, "Segmentation.split_disparity_ratio must be >= 0");
   need(baseline_frames >= 1 && baseline_frames <= 30, "Segmentation.baseline_frames must be in [1, 30]");

@@ -21,7 +21,6 @@ struct SegmentationParams {
   int ransac_iterations = 60;
   int min_cluster_features = 8;     // smaller motion clusters are outliers
   double merge_inlier_ratio = 0.9;  // merge two clusters when one motion explains this share
-  double static_merge_ratio = 0.6;  // a cluster this consistent with the ego-motion is static
   double split_radius_px = 50;      // moving clusters are split into connected parts: pixel radius
   double split_disparity_ratio = 0.5;  // and disparity difference <= 1 px + ratio * disparity
   int baseline_frames = 1;          // motions between the current frame and this many frames back
