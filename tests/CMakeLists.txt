@@ -1,5 +1,8 @@
 include(GoogleTest)
 
+# Shared test helpers: #include "common/..." (every target under tests/).
+include_directories(${PROJECT_SOURCE_DIR}/tests)
+
 # Ground-truth data shared with the project (read-only); tests that need it skip when absent.
 get_filename_component(DYMSLAM_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
@@ -8,7 +11,6 @@ function(dymslam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     DYMSLAM_SHARED_DATA="${DYMSLAM_SHARED_DATA}"
     DYMSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
