@@ -4,6 +4,8 @@ add_library(dymslam_segmentation
   rigid_motion.cc
   segmentation_params.cc
   motion_segmenter.cc
+  object_ba.cc
+  object_matching.cc
   object_tracker.cc
 )
-target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen)
+target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping)

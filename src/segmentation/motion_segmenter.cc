@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <numeric>
 
 #include "dymslam/segmentation/rigid_motion.h"
 
@@ -169,15 +168,62 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
     }
     res = segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera, &drifting);
     res.baseline_frames = static_cast<int>(K);
+    for (MotionCluster& c : res.clusters) c.baseline_frames = static_cast<int>(K);
   } else {
     std::optional<SE3> prior;
     if (prev && frame.state != TrackingState::kInit) prior = frame.T_world_camera.inverse() * prev->T_world_camera;
     res = segment(frame, rig, prior, prior ? &drifting : nullptr);
   }
   res.drifting = drifting;
+  if (params_.long_baseline_frames > 1 && frame.state != TrackingState::kInit) addLongBaselineClusters(frame, rig, &res);
   history_.push_back(std::move(cur));
-  while (history_.size() > K) history_.pop_front();
+  while (history_.size() > std::max<std::uint64_t>(K, params_.long_baseline_frames)) history_.pop_front();
   return res;
+}
+
+void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig,
+                                              SegmentationResult* res) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t L = static_cast<std::uint64_t>(params_.long_baseline_frames);
+  const PastFrame* old = nullptr;
+  for (const PastFrame& h : history_)
+    if (h.index + L == frame.index) old = &h;
+  if (!old) return;
+  // Candidates: features not in a moving cluster whose track has depth L frames back.
+  TrackedFrame f2;
+  f2.index = frame.index;
+  f2.T_world_camera = frame.T_world_camera;
+  f2.state = frame.state;
+  f2.features = frame.features;
+  int n = 0;
+  for (std::size_t i = 0; i < f2.features.size(); ++i) {
+    Feature& f = f2.features[i];
+    const auto it = f.track_id >= 0 && res->labels[i] <= 0 ? old->p_cam.find(f.track_id) : old->p_cam.end();
+    f.has_prev = f.prev_has_depth = it != old->p_cam.end();
+    if (f.has_prev) {
+      f.p_prev = it->second;
+      ++n;
+    }
+  }
+  res->n_long_candidates = n;
+  SegmentationParams p = params_;
+  p.inlier_threshold_px = params_.long_inlier_threshold_px;
+  p.long_baseline_frames = 0;
+  MotionSegmenter second(p);
+  const SegmentationResult r2 = second.segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera, nullptr);
+  for (const MotionCluster& c : r2.clusters) {
+    if (c.label == 0) continue;
+    MotionCluster m = c;
+    m.label = static_cast<int>(res->clusters.size());
+    m.baseline_frames = static_cast<int>(L);
+    for (int i : m.features) res->labels[i] = m.label;
+    res->clusters.push_back(std::move(m));
+  }
+  if (res->has_static) {  // the static cluster loses the features the second pass moved
+    std::vector<int>& st = res->clusters[0].features;
+    st.erase(std::remove_if(st.begin(), st.end(), [&](int i) { return res->labels[i] != 0; }), st.end());
+  }
+  res->time_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const StereoRig& rig,

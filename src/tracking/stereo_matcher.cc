@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
+#include <vector>
 
 #include "dymslam/tracking/features.h"
 
@@ -52,6 +53,55 @@ bool refineDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
   return true;
 }
 
+bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, int d_min, int d_max,
+                        int half_window, double uniqueness, float* u_right) {
+  const int w = half_window;
+  if (v - w < 0 || v + w >= left_gray.rows || u_left - w < 0 || u_left + w >= left_gray.cols) return false;
+  d_min = std::max(d_min, 0);
+  d_max = std::min(d_max, u_left - w);  // the right patch stays inside the image
+  if (d_max - d_min < 2) return false;
+  const int n = (2 * w + 1) * (2 * w + 1);
+  int sum_l = 0;
+  for (int y = -w; y <= w; ++y) {
+    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y);
+    for (int x = -w; x <= w; ++x) sum_l += pl[u_left + x];
+  }
+  // Column sums of the right patch rows, so each candidate's mean costs O(2w+1).
+  const int span = d_max - d_min + 1;
+  std::vector<int> cost(span);
+  for (int k = 0; k < span; ++k) {
+    const int ur = u_left - (d_min + k);
+    int sum_r = 0;
+    for (int y = -w; y <= w; ++y) {
+      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
+      for (int x = -w; x <= w; ++x) sum_r += pr[ur + x];
+    }
+    const int dm = sum_l - sum_r;
+    int sad = 0;
+    for (int y = -w; y <= w; ++y) {
+      const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
+      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + ur;
+      for (int x = -w; x <= w; ++x) sad += std::abs(n * (pl[x] - pr[x]) - dm);
+    }
+    cost[k] = sad;
+  }
+  int best = 0;
+  for (int k = 1; k < span; ++k)
+    if (cost[k] < cost[best]) best = k;
+  if (best == 0 || best == span - 1) return false;
+  int second = INT_MAX;
+  for (int k = 0; k < span; ++k)
+    if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
+  if (second != INT_MAX && cost[best] >= uniqueness * second) return false;
+  const double c1 = cost[best - 1], c2 = cost[best], c3 = cost[best + 1];
+  const double denom = 2.0 * (c1 + c3 - 2.0 * c2);
+  const double delta = denom > 0 ? (c1 - c3) / denom : 0.0;
+  if (delta < -1 || delta > 1) return false;
+  // disparity d = d_min + best + delta (cost index k is disparity - d_min)
+  *u_right = static_cast<float>(u_left - (d_min + best + delta));
+  return true;
+}
+
 std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gray,
                                const std::vector<cv::KeyPoint>& kps_left, const cv::Mat& desc_left,
                                const std::vector<cv::KeyPoint>& kps_right, const cv::Mat& desc_right,
@@ -91,9 +141,19 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
         second = dist;
       }
     }
-    if (best_j < 0 || best > params.stereo_max_hamming) continue;
-    if (params.stereo_ratio > 0 && second != INT_MAX && best > params.stereo_ratio * second) continue;
     float ur;
+    if (best_j < 0 || best > params.stereo_max_hamming ||
+        (params.stereo_ratio > 0 && second != INT_MAX && best > params.stereo_ratio * second)) {
+      // no descriptor match: direct search along the row
+      if (params.stereo_search_uniqueness > 0 &&
+          searchDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+                             static_cast<int>(std::floor(d_min)), static_cast<int>(std::ceil(d_max)),
+                             params.stereo_sad_half_window, params.stereo_search_uniqueness, &ur)) {
+        const double disp = kl.pt.x - ur;
+        if (disp >= d_min && disp <= d_max && disp > 0) u_right[i] = ur;
+      }
+      continue;
+    }
     if (!refineDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
                             static_cast<int>(std::lround(kps_right[best_j].pt.x)), params.stereo_sad_half_window,
                             params.stereo_sad_search, &ur))

@@ -20,6 +20,7 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readDouble("stereo_row_band", &stereo_row_band);
   r.readInt("stereo_max_hamming", &stereo_max_hamming);
   r.readDouble("stereo_ratio", &stereo_ratio);
+  r.readDouble("stereo_search_uniqueness", &stereo_search_uniqueness);
   r.readInt("stereo_sad_half_window", &stereo_sad_half_window);
   r.readInt("stereo_sad_search", &stereo_sad_search);
   r.readDouble("min_depth", &min_depth);
@@ -66,6 +67,8 @@ Status TrackerParams::check() const {
   need(finite(stereo_row_band) && stereo_row_band >= 0 && stereo_row_band <= 10, "Tracker.stereo_row_band must be in [0, 10]");
   need(stereo_max_hamming >= 0 && stereo_max_hamming <= 256, "Tracker.stereo_max_hamming must be in [0, 256]");
   need(finite(stereo_ratio) && stereo_ratio >= 0 && stereo_ratio <= 1, "Tracker.stereo_ratio must be in [0, 1]");
+  need(finite(stereo_search_uniqueness) && stereo_search_uniqueness >= 0 && stereo_search_uniqueness < 1,
+       "Tracker.stereo_search_uniqueness must be in [0, 1) (0: no direct search)");
   need(stereo_sad_half_window >= 1 && stereo_sad_half_window <= 15, "Tracker.stereo_sad_half_window must be in [1, 15]");
   need(stereo_sad_search >= 1 && stereo_sad_search <= 30, "Tracker.stereo_sad_search must be in [1, 30]");
   need(finite(min_depth) && min_depth > 0, "Tracker.min_depth must be > 0");

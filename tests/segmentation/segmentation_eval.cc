@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <sstream>
@@ -19,6 +21,7 @@
 #include "../tracking/sequence_util.h"
 #include "dymslam/segmentation/motion_segmenter.h"
 #include "dymslam/segmentation/object_tracker.h"
+#include "dymslam/segmentation/rigid_motion.h"
 #include "dymslam/tracking/tracker.h"
 
 using namespace dymslam;
@@ -66,7 +69,13 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(gt.size());
   if (argc > 2) n = std::min(n, std::atoi(argv[2]));
   const StereoRig rig = test::devRig();
-  Tracker tracker(rig, TrackerParams{});
+  TrackerParams tp;
+  if (const char* k = std::getenv("SEG_NFEAT")) tp.n_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_FASTMIN")) tp.fast_min_threshold = std::atoi(k);
+  Tracker tracker(rig, tp);
+  std::map<long, std::map<int, Eigen::Vector3d>> diag_hist;  // SEG_RESID: track -> frame -> p_cam
+  std::vector<SE3> diag_pose;
+  std::map<int, std::map<int, std::vector<double>>> diag_res;  // K -> gt -> residuals
   SegmentationParams sp;
   if (const char* k = std::getenv("SEG_BASELINE")) sp.baseline_frames = std::atoi(k);
   if (const char* k = std::getenv("SEG_DRIFT_FRAMES")) sp.drift_frames = std::atoi(k);
@@ -75,6 +84,12 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_MIN_OBJECT")) sp.min_object_features = std::atoi(k);
   if (const char* k = std::getenv("SEG_THR")) sp.inlier_threshold_px = std::atof(k);
   if (const char* k = std::getenv("SEG_SPLIT")) sp.split_radius_px = std::atof(k);
+  if (const char* k = std::getenv("SEG_GROW")) sp.grow_radius_px = std::atof(k);
+  if (const char* k = std::getenv("SEG_GROW_MARGIN")) sp.grow_margin_px = std::atof(k);
+  if (const char* k = std::getenv("SEG_FIT")) sp.object_fit_px = std::atof(k);
+  if (const char* k = std::getenv("SEG_PERSIST")) sp.persist_min_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_BA")) sp.object_ba_window = std::atoi(k);
+  if (const char* k = std::getenv("SEG_LONG")) sp.long_baseline_frames = std::atoi(k);
   MotionSegmenter segmenter(sp);
   ObjectTracker objects(sp);
   double sum_agree = 0, sum_labelled = 0, sum_time = 0, max_time = 0;
@@ -95,7 +110,45 @@ int main(int argc, char** argv) {
       return 1;
     }
     const TrackedFrame t = tracker.track(f);
-    const SegmentationResult seg = segmenter.segment(t, rig);
+    SegmentationResult seg = segmenter.segment(t, rig);
+    char mname[64];
+    std::snprintf(mname, sizeof(mname), "/masks/%06d.png", i);
+    if (std::getenv("SEG_ORACLE")) {  // clusters from the ground-truth masks (pose estimator floor)
+      const cv::Mat gm = cv::imread(dir + mname, cv::IMREAD_GRAYSCALE);
+      std::map<int, std::vector<int>> by;
+      for (std::size_t k = 0; k < t.features.size(); ++k) {
+        const Feature& ft = t.features[k];
+        if (!ft.has_prev || !ft.prev_has_depth || !ft.hasDepth() || ft.u_right < 0) continue;
+        const int g = gm.at<std::uint8_t>(cv::Point(ft.kp.pt));
+        if (g != 255) by[g].push_back(static_cast<int>(k));
+      }
+      seg.clusters.clear();
+      seg.labels.assign(t.features.size(), -1);
+      seg.baseline_frames = 1;
+      for (auto& [g, fs] : by) {
+        if (g != 0 && fs.size() < 6) continue;
+        MotionCluster c;
+        c.label = static_cast<int>(seg.clusters.size());
+        if (g != 0 && seg.clusters.empty()) {
+          MotionCluster st;
+          st.label = 0;
+          seg.clusters.push_back(st);
+          c.label = 1;
+        }
+        std::vector<Eigen::Vector3d> a, b, o;
+        for (int k : fs) {
+          a.push_back(t.features[k].p_prev);
+          b.push_back(t.features[k].p_cur);
+          o.emplace_back(t.features[k].kp.pt.x, t.features[k].kp.pt.y, t.features[k].u_right);
+        }
+        alignPointSets(a, b, &c.T_cur_prev);
+        refineStereoMotion(rig, a, o, 2.0, 8, &c.T_cur_prev);
+        c.features = fs;
+        for (int k : fs) seg.labels[k] = c.label;
+        seg.clusters.push_back(c);
+      }
+      seg.has_static = !seg.clusters.empty();
+    }
     const ObjectFrameResult obj = objects.update(t, seg, rig);
     tracker.setStaticLabels(obj.track_labels);
     char name[64];
@@ -103,6 +156,24 @@ int main(int argc, char** argv) {
     const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
     if (mask.empty()) continue;
     auto gtAt = [&](int k) { return static_cast<int>(mask.at<std::uint8_t>(cv::Point(t.features[k].kp.pt))); };
+    if (std::getenv("SEG_RESID")) {
+      diag_pose.push_back(t.T_world_camera);
+      for (std::size_t k = 0; k < t.features.size(); ++k) {
+        const Feature& ft = t.features[k];
+        if (ft.track_id < 0 || !ft.hasDepth()) continue;
+        auto& h = diag_hist[ft.track_id];
+        h[i] = ft.p_cur;
+        const int g = gtAt(static_cast<int>(k));
+        if (g == 255) continue;
+        for (int K : {1, 2, 3, 5, 8}) {
+          const auto it = h.find(i - K);
+          if (it == h.end()) continue;
+          const Eigen::Vector3d p = t.T_world_camera.inverse() * diag_pose[i - K] * it->second;
+          const double u = rig.fx * p.x() / p.z() + rig.cx, v = rig.fy * p.y() / p.z() + rig.cy;
+          diag_res[K][g].push_back(std::hypot(u - ft.kp.pt.x, v - ft.kp.pt.y));
+        }
+      }
+    }
     // clusters -> GT id by majority
     std::map<int, std::map<int, int>> cl;
     int eligible = 0;
@@ -196,7 +267,14 @@ int main(int argc, char** argv) {
       std::printf("frame %3d N=%4d clustered=%4d clusters=%zu drifting=%d/%d on_gt_objects=%d of_these_static=%d agree=%.3f labelled=%.3f seg=%.1f ms objects:", i,
                   seg.n_candidates, seg.n_clustered, seg.clusters.size(), drift_on_obj, drift_total, on_obj, obj_static, share,
                   eligible ? static_cast<double>(labelled) / eligible : 0.0, seg.time_ms);
-      for (const ObjectObservation& o : obj.objects) std::printf(" %d(%d)", o.id, o.n_inliers);
+      for (const ObjectObservation& o : obj.objects) {
+        std::map<int, int> m;
+        for (int k : o.features) ++m[gtAt(k)];
+        std::printf(" %d(%d%s%s t=%.2f,%.2f,%.2f gt:", o.id, o.n_inliers, o.persisted ? " P" : "", o.reacquired ? " R" : "",
+                    o.T_world_object.translation().x(), o.T_world_object.translation().y(), o.T_world_object.translation().z());
+        for (const auto& [g, c] : m) std::printf("%d:%d,", g, c);
+        std::printf(")");
+      }
       std::printf("\n");
     }
   }
@@ -204,6 +282,12 @@ int main(int argc, char** argv) {
               "segmentation %.1f ms mean / %.1f ms max per call\n",
               dir.c_str(), frames, frames ? static_cast<double>(sum_n) / frames : 0.0, frames ? sum_agree / frames : 0.0,
               frames ? sum_labelled / frames : 0.0, frames ? sum_time / frames : 0.0, max_time);
+  for (auto& [K, m] : diag_res)
+    for (auto& [g, v] : m) {
+      std::sort(v.begin(), v.end());
+      auto q = [&](double a) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(a * v.size()))]; };
+      std::printf("resid K=%d gt%d n=%zu p10 %.2f p50 %.2f p90 %.2f p95 %.2f p99 %.2f\n", K, g, v.size(), q(0.1), q(0.5), q(0.9), q(0.95), q(0.99));
+    }
   std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
   for (const auto& [id, m] : id_votes) {
     std::printf("est object %d:", id);
@@ -225,6 +309,18 @@ int main(int argc, char** argv) {
     for (const auto& [g, e] : pairs) se += ((g * X).translation() - e.translation()).squaredNorm();
     std::printf("est %d ~ gt %d: %zu frames, position RMSE %.3f m\n", key.first, key.second, pairs.size(),
                 std::sqrt(se / pairs.size()));
+    if (std::getenv("SEG_POSE_ERR")) {
+      std::printf("  errors (cm):");
+      for (const auto& [g, e] : pairs) std::printf(" %.0f", 100 * ((g * X).translation() - e.translation()).norm());
+      std::printf("\n");
+      FILE* fp = std::fopen(("/tmp/pose_" + std::to_string(key.first) + "_" + std::to_string(key.second) + ".txt").c_str(), "w");
+      for (const auto& [g, e] : pairs) {
+        const Eigen::Vector3d a = (g * X).translation(), b = e.translation();
+        const Eigen::AngleAxisd rg(g.linear() * pairs.front().first.linear().transpose()), re(e.linear() * pairs.front().second.linear().transpose());
+        std::fprintf(fp, "%f %f %f %f %f %f %.2f %.2f\n", a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), rg.angle() * 57.3, re.angle() * 57.3);
+      }
+      std::fclose(fp);
+    }
   }
   return 0;
 }

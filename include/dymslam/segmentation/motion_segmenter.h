@@ -23,6 +23,7 @@ struct MotionCluster {
   SE3 T_cur_prev = SE3::Identity();  // maps previous-camera points of the cluster to the current camera
   std::vector<int> features;       // feature indices (inliers of the motion)
   double rms_px = 0;               // reprojection RMS of the inliers
+  int baseline_frames = 1;         // T_cur_prev maps the camera frame this many frames back
 };
 
 struct SegmentationResult {
@@ -34,7 +35,8 @@ struct SegmentationResult {
   int n_clustered = 0;                  // of these, clustered by linkage directly (<= max_points)
   std::vector<char> drifting;           // per feature: its track drifts (empty: test not run)
   int n_drifting = 0;                   // candidates whose tracks drift (multi-frame test)
-  int baseline_frames = 1;               // the motions map the frame this many frames back to this one
+  int baseline_frames = 1;               // the first pass's motions map the frame this many frames back to this one
+  int n_long_candidates = 0;             // features the long-baseline pass segmented
   double time_ms = 0;
 };
 
@@ -63,6 +65,8 @@ class MotionSegmenter {
   // drift_z level. Updates the track histories with this frame.
   std::vector<char> updateDrift(const TrackedFrame& frame, const StereoRig& rig);
   void reset();
+  // The long-baseline pass on `res` (see SegmentationParams::long_baseline_frames).
+  void addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, SegmentationResult* res) const;
   const SegmentationParams& params() const { return params_; }
 
  private:

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -20,6 +21,8 @@
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/segmentation/motion_segmenter.h"
+#include "dymslam/segmentation/object_ba.h"
+#include "dymslam/segmentation/object_matching.h"
 #include "dymslam/segmentation/segmentation_params.h"
 #include "dymslam/tracking/types.h"
 
@@ -34,6 +37,7 @@ struct ObjectObservation {
   std::vector<int> features;               // feature indices of the frame
   bool first_sight = false;                // the object got its id in this frame
   bool reacquired = false;                 // seen again after frames without it
+  bool persisted = false;                  // no motion cluster this frame: kept by its labelled tracks
 };
 
 struct ObjectFrameResult {
@@ -53,21 +57,20 @@ class ObjectTracker {
   void reset();
 
  private:
-  struct StoredPoint {
-    Eigen::Vector3d p_obj;
-    int n = 0;
-    std::uint64_t last_seen = 0;
-  };
   struct ObjectState {
     int id = 0;
     bool initialised = false;
     SE3 T_co = SE3::Identity();
     SE3 T_wo = SE3::Identity();
     std::uint64_t last_seen = 0;
+    Eigen::Matrix3d w_rot = Eigen::Matrix3d::Identity();  // last frame-to-frame rotation (world)
+    std::uint64_t last_cluster = 0;                      // last frame with a motion cluster of it
     Eigen::Vector3d c_world = Eigen::Vector3d::Zero();   // centroid of the last inliers
     Eigen::Vector3d v_world = Eigen::Vector3d::Zero();   // its velocity per frame
     std::deque<std::pair<std::uint64_t, Eigen::Vector3d>> c_history;  // recent centroids (newest last)
-    std::unordered_map<long, StoredPoint> points;
+    ObjectPoints points;  // by track id
+    std::deque<ObjectWindowFrame> window;  // recent frames for the object's local BA
+    std::deque<std::pair<std::uint64_t, SE3>> T_co_history;  // recent camera-relative poses (newest last)
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -80,8 +83,17 @@ class ObjectTracker {
     int count = 0;
   };
 
-  void updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
-                  const StereoRig& rig, bool consecutive);
+  // Returns the features whose stored points fit the new pose (empty when the pose could
+  // not be refined on stored points).
+  std::vector<int> updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
+                              const StereoRig& rig, bool consecutive, const std::vector<char>& claimed);
+  // Returns the keys of the points dropped as outliers of the solve.
+  std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
+  SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;
+  std::optional<Eigen::Vector3d> clusterVelocity(const TrackedFrame& frame, const MotionCluster& mc) const;
+  void growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
+                    const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
+  void recordTracks(const TrackedFrame& frame);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
 
@@ -89,6 +101,8 @@ class ObjectTracker {
   std::deque<Snapshot> history_;  // newest first
   std::vector<ObjectState> objects_;
   std::vector<Candidate> candidates_;
+  std::map<std::uint64_t, SE3> camera_poses_;  // recent T_world_camera by frame index
+  std::unordered_map<long, std::deque<std::pair<std::uint64_t, Eigen::Vector3d>>> track_history_;  // p_cam, oldest first  // recent T_world_camera by frame index
   int next_id_ = 1;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;

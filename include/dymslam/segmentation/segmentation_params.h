@@ -24,6 +24,11 @@ struct SegmentationParams {
   double split_radius_px = 50;      // moving clusters are split into connected parts: pixel radius
   double split_disparity_ratio = 0.5;  // and disparity difference <= 1 px + ratio * disparity
   int baseline_frames = 1;          // motions between the current frame and this many frames back
+  // Second pass for slow objects: the features the first pass calls static (or leaves
+  // out) are segmented again with correspondences along their tracks from this many
+  // frames back (0: off); motions found there join the frame's clusters.
+  int long_baseline_frames = 6;
+  double long_inlier_threshold_px = 3.0;  // inlier threshold of that pass
   int drift_frames = 0;              // multi-frame drift test window (0: off; 15 finds slow objects)
   int drift_min_samples = 6;        // track samples in the window needed for the test
   double drift_sigma_px = 0.5;      // drift test: noise per image coordinate (pixels; disparity sqrt 2 x)
@@ -37,8 +42,25 @@ struct SegmentationParams {
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 10;     // smaller clusters never become objects
   int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
-  double reacquire_radius_m = 0.8;  // re-identify a lost object whose predicted centroid is this near
+  double reacquire_radius_m = 0.8;
+  double reacquire_growth_m = 0.1;  // ... plus this much per frame since it was last seen  // re-identify a lost object whose predicted centroid is this near
   double object_huber_px = 2.0;     // object pose refinement kernel
+  // An object keeps the tracks labelled with it (also in frames where no cluster of it is
+  // found: a slow or stopped object) while this many of them fit its pose (0: off).
+  int persist_min_features = 6;
+  int persist_max_gap = 5;
+  double persist_min_motion_m = 0.05;  // ... unless its world position moved less over the last 15 frames without a cluster
+  int object_ba_window = 8;         // frames of an object's local bundle adjustment (< 3: off)
+  int object_ba_iterations = 5;
+  double max_jump_m = 0.3;          // a refined object pose this far from the prediction is rejected          // ... for this many frames after it was last seen
+  double object_search_radius_px = 8;  // stored points searched by projection (0: off; x2.5 after a gap)
+  // Unlabelled features within this image radius (and grow_depth_m in depth) of an
+  // object's features, whose motion fits the object's, join it (0: off).
+  double grow_radius_px = 20;
+  double grow_depth_m = 0.2;
+  double grow_margin_px = 1.0;      // ... by this much better than the ego-motion
+  int grow_window_frames = 8;       // ... over the track's oldest sample within this window
+  double object_fit_px = 4.0;       // a stored point fits the object's pose within this
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;
 

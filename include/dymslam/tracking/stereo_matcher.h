@@ -19,6 +19,13 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
                                const std::vector<cv::KeyPoint>& kps_right, const cv::Mat& desc_right,
                                const StereoRig& rig, const TrackerParams& params);
 
+// Direct search for a left pixel without a descriptor match: zero-mean SAD of the
+// (2w+1)^2 patch along the same row of the right image over disparities [d_min, d_max];
+// accepted when the minimum is unique (cost < uniqueness * the best cost more than 1 px
+// away) and not on the range border; sub-pixel by a parabola. Returns false otherwise.
+bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, int d_min, int d_max,
+                        int half_window, double uniqueness, float* u_right);
+
 // SAD refinement of one match: searches u_right_guess +- search around the integer
 // column, fits a parabola through the minimum. Returns false where the minimum lies
 // on the search border or a patch leaves the image.

@@ -24,6 +24,9 @@ struct TrackerParams {
   double stereo_ratio = 0.9;         // best / second best (0 disables)
   int stereo_sad_half_window = 5;    // SAD patch = (2w+1)^2
   int stereo_sad_search = 4;         // +- px around the descriptor match
+  // Left features without a descriptor match: direct SAD search along the row (0: off),
+  // accepted when the best cost is below this share of the best one more than 1 px away.
+  double stereo_search_uniqueness = 0.7;
   double min_depth = 0.3;            // metres
   double max_depth = 40.0;           // metres
 

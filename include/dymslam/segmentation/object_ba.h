@@ -1,0 +1,41 @@
+// Local bundle adjustment of one tracked object over a sliding window of its recent
+// frames: the object's points (object frame) and the camera poses relative to the object
+// are refined together from their stereo observations (the camera-map adjuster of
+// dymslam_mapping, with the object frame as its world). The oldest window frame is fixed.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/segmentation/object_matching.h"
+
+namespace dymslam {
+
+struct ObjectWindowFrame {
+  std::uint64_t index = 0;
+  SE3 T_object_camera = SE3::Identity();
+  std::vector<std::pair<long, Eigen::Vector3d>> obs;  // stored point key, measured (u_l, v, u_r)
+};
+
+struct ObjectBaStats {
+  bool ran = false;
+  int frames = 0, points = 0, observations = 0, outliers = 0;
+  double time_ms = 0;
+};
+
+// Refines window->T_object_camera (all but the oldest frame) and the observed points of
+// `points` in place; at least 3 frames are needed. Outlier observations are dropped from
+// the window.
+ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
+                                 int max_iterations, double time_budget_ms);
+
+// Renames a stored point's key in the window's observations.
+void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to);
+
+}  // namespace dymslam

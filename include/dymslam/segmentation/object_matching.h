@@ -1,0 +1,53 @@
+// Matching a tracked object's stored points (object frame, with ORB descriptors) to the
+// features of a frame: by projection with a predicted pose (frame-to-frame tracking of
+// an object whose feature tracks were lost), and by descriptors alone with a 3D-3D RANSAC
+// (recognising an object that comes back into view). Thread-free.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/stereo_rig.h"
+#include "dymslam/tracking/types.h"
+
+namespace dymslam {
+
+struct ObjectPoint {
+  Eigen::Vector3d p_obj = Eigen::Vector3d::Zero();  // object frame
+  int n = 0;                                         // observations fused (capped)
+  std::uint64_t last_seen = 0;
+  std::array<std::uint8_t, 32> desc{};
+  bool has_desc = false;
+};
+
+using ObjectPoints = std::unordered_map<long, ObjectPoint>;  // key: the feature track id
+
+struct ObjectPointMatch {
+  int feature = -1;  // index into the frame's features
+  long key = -1;     // the stored point
+};
+
+int hamming256(const std::uint8_t* a, const std::uint8_t* b);
+
+// Stored points seen within `max_age` frames, projected with T_camera_object, each
+// matched to the best unclaimed stereo feature within `radius_px` (Hamming <= max_hamming,
+// best < ratio * second best, depth within 0.1 m + 10 % of the prediction). Points whose
+// key is in `skip_keys` (already matched by track id) are left out; one feature per point.
+std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, const SE3& T_camera_object,
+                                                const TrackedFrame& frame, const StereoRig& rig,
+                                                const std::vector<char>& claimed, double radius_px, int max_hamming,
+                                                double ratio, std::uint64_t max_age);
+
+// Descriptor matches of the given features (stereo ones) to all stored points, then a
+// 3D-3D RANSAC (3-point alignment, inliers by stereo reprojection <= inlier_px) and a
+// refinement. Returns false when fewer than min_inliers fit. Deterministic for a seed.
+bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
+                      const StereoRig& rig, int max_hamming, double ratio, double inlier_px, int min_inliers,
+                      std::uint32_t seed, SE3* T_camera_object, std::vector<ObjectPointMatch>* inliers);
+
+}  // namespace dymslam

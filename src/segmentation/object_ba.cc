@@ -1,0 +1,78 @@
+#include "dymslam/segmentation/object_ba.h"
+
+#include <algorithm>
+#include <map>
+#include <unordered_map>
+
+#include "dymslam/mapping/local_bundle_adjuster.h"
+
+namespace dymslam {
+
+void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to) {
+  for (ObjectWindowFrame& f : *window)
+    for (auto& o : f.obs)
+      if (o.first == from) o.first = to;
+}
+
+ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
+                                 int max_iterations, double time_budget_ms) {
+  ObjectBaStats st;
+  if (window->size() < 3) return st;
+  MapSnapshot snap;
+  std::unordered_map<long, MapPointId> pid;
+  std::map<std::int64_t, long> key_of;
+  for (std::size_t k = 0; k < window->size(); ++k) {
+    const ObjectWindowFrame& f = (*window)[k];
+    Keyframe kf;
+    kf.id = KeyframeId(static_cast<std::int64_t>(k));
+    kf.frame_index = f.index;
+    kf.seq = static_cast<std::int64_t>(k);
+    kf.T_world_kf = f.T_object_camera;
+    for (const auto& [key, uvr] : f.obs) {
+      const auto it = points->find(key);
+      if (it == points->end()) continue;
+      auto [pit, fresh] = pid.emplace(key, MapPointId(static_cast<std::int64_t>(pid.size())));
+      if (fresh) {
+        MapPoint p;
+        p.id = pit->second;
+        p.p_world = it->second.p_obj;
+        key_of[pit->second.value] = key;
+        snap.points.emplace(p.id, p);
+      }
+      MapPoint& mp = snap.points.at(pit->second);
+      if (!mp.observers.empty() && mp.observers.back() == kf.id) continue;  // one observation per frame
+      mp.observers.push_back(kf.id);
+      Observation o;
+      o.point = pit->second;
+      o.u_l = uvr.x();
+      o.v = uvr.y();
+      o.u_r = uvr.z();
+      kf.observations.push_back(o);
+      ++st.observations;
+    }
+    snap.keyframes.emplace(kf.id, std::move(kf));
+  }
+  if (st.observations < 12) return st;
+  BaParams bp;
+  bp.max_iterations = max_iterations;
+  bp.time_budget_ms = time_budget_ms;
+  bp.always_fix_oldest = true;
+  LocalBundleAdjuster ba(rig, bp);
+  MapCommit commit;
+  const BaResult r = ba.solve(snap, nullptr, &commit);
+  st.ran = true;
+  st.frames = static_cast<int>(window->size());
+  st.points = r.points_optimised;
+  st.outliers = r.outliers_removed;
+  st.time_ms = r.time_ms;
+  for (const auto& [id, T] : commit.poses) (*window)[static_cast<std::size_t>(id.value)].T_object_camera = T;
+  for (const auto& [id, p] : commit.points) (*points)[key_of.at(id.value)].p_obj = p;
+  for (const auto& [kf, p] : commit.erase_observations) {
+    auto& obs = (*window)[static_cast<std::size_t>(kf.value)].obs;
+    const long key = key_of.at(p.value);
+    obs.erase(std::remove_if(obs.begin(), obs.end(), [&](const auto& o) { return o.first == key; }), obs.end());
+  }
+  return st;
+}
+
+}  // namespace dymslam

@@ -1,0 +1,154 @@
+#include "dymslam/segmentation/object_matching.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <random>
+
+#include "dymslam/segmentation/rigid_motion.h"
+
+namespace dymslam {
+
+int hamming256(const std::uint8_t* a, const std::uint8_t* b) {
+  int d = 0;
+  for (int k = 0; k < 32; k += 8) {
+    std::uint64_t x, y;
+    std::copy(a + k, a + k + 8, reinterpret_cast<std::uint8_t*>(&x));
+    std::copy(b + k, b + k + 8, reinterpret_cast<std::uint8_t*>(&y));
+    d += __builtin_popcountll(x ^ y);
+  }
+  return d;
+}
+
+namespace {
+
+bool hasDescriptors(const TrackedFrame& frame) {
+  return frame.descriptors.rows == static_cast<int>(frame.features.size()) && frame.descriptors.cols == 32 &&
+         frame.descriptors.type() == CV_8U;
+}
+
+}  // namespace
+
+std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, const SE3& T_camera_object,
+                                                const TrackedFrame& frame, const StereoRig& rig,
+                                                const std::vector<char>& claimed, double radius_px, int max_hamming,
+                                                double ratio, std::uint64_t max_age) {
+  std::vector<ObjectPointMatch> out;
+  if (!hasDescriptors(frame) || frame.features.empty()) return out;
+  // Features on a grid of cells of radius_px.
+  const double cell = std::max(4.0, radius_px);
+  const int gw = static_cast<int>(std::ceil(rig.width / cell)) + 1, gh = static_cast<int>(std::ceil(rig.height / cell)) + 1;
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(gw) * gh);
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if ((i < claimed.size() && claimed[i]) || !f.hasDepth() || f.u_right < 0) continue;
+    const int gx = std::clamp(static_cast<int>(f.kp.pt.x / cell), 0, gw - 1);
+    const int gy = std::clamp(static_cast<int>(f.kp.pt.y / cell), 0, gh - 1);
+    grid[gy * gw + gx].push_back(static_cast<int>(i));
+  }
+  std::vector<int> taken_by(frame.features.size(), -1);  // feature -> match index
+  std::vector<int> taken_dist;
+  for (const auto& [key, p] : points) {
+    if (!p.has_desc || frame.index > p.last_seen + max_age) continue;
+    const Eigen::Vector3d pc = T_camera_object * p.p_obj;
+    if (pc.z() <= 0.05) continue;
+    const double u = rig.fx * pc.x() / pc.z() + rig.cx, v = rig.fy * pc.y() / pc.z() + rig.cy;
+    if (u < 0 || v < 0 || u >= rig.width || v >= rig.height) continue;
+    const int gx = static_cast<int>(u / cell), gy = static_cast<int>(v / cell);
+    int best = INT_MAX, second = INT_MAX, best_i = -1;
+    for (int y = std::max(0, gy - 1); y <= std::min(gh - 1, gy + 1); ++y)
+      for (int x = std::max(0, gx - 1); x <= std::min(gw - 1, gx + 1); ++x)
+        for (int i : grid[y * gw + x]) {
+          const Feature& f = frame.features[i];
+          const double du = f.kp.pt.x - u, dv = f.kp.pt.y - v;
+          if (du * du + dv * dv > radius_px * radius_px) continue;
+          if (std::abs(f.depth - pc.z()) > 0.1 + 0.1 * pc.z()) continue;
+          const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
+          if (d < best) {
+            second = best;
+            best = d;
+            best_i = i;
+          } else if (d < second) {
+            second = d;
+          }
+        }
+    if (best_i < 0 || best > max_hamming || (second != INT_MAX && best >= ratio * second)) continue;
+    if (taken_by[best_i] >= 0) {  // one point per feature: the closer descriptor wins
+      if (taken_dist[taken_by[best_i]] <= best) continue;
+      out[taken_by[best_i]].key = key;
+      taken_dist[taken_by[best_i]] = best;
+      continue;
+    }
+    taken_by[best_i] = static_cast<int>(out.size());
+    taken_dist.push_back(best);
+    out.push_back({best_i, key});
+  }
+  return out;
+}
+
+bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
+                      const StereoRig& rig, int max_hamming, double ratio, double inlier_px, int min_inliers,
+                      std::uint32_t seed, SE3* T_camera_object, std::vector<ObjectPointMatch>* inliers) {
+  inliers->clear();
+  if (!hasDescriptors(frame) || points.empty()) return false;
+  std::vector<ObjectPointMatch> m;
+  std::vector<Eigen::Vector3d> src, dst, obs;
+  for (int i : features) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || f.u_right < 0) continue;
+    int best = INT_MAX, second = INT_MAX;
+    long best_key = -1;
+    for (const auto& [key, p] : points) {
+      if (!p.has_desc) continue;
+      const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
+      if (d < best) {
+        second = best;
+        best = d;
+        best_key = key;
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    if (best_key < 0 || best > max_hamming || (second != INT_MAX && best >= ratio * second)) continue;
+    m.push_back({i, best_key});
+    src.push_back(points.at(best_key).p_obj);
+    dst.push_back(f.p_cur);
+    obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
+  }
+  const int n = static_cast<int>(m.size());
+  if (n < std::max(3, min_inliers)) return false;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  SE3 best_T = SE3::Identity();
+  int best_count = 0;
+  for (int it = 0; it < 200; ++it) {
+    const int a = pick(rng), b = pick(rng), c = pick(rng);
+    if (a == b || b == c || a == c) continue;
+    SE3 T;
+    if (!alignPointSets({src[a], src[b], src[c]}, {dst[a], dst[b], dst[c]}, &T)) continue;
+    int count = 0;
+    for (int k = 0; k < n; ++k) count += stereoReprojectionError(rig, T, src[k], obs[k]) <= inlier_px;
+    if (count > best_count) {
+      best_count = count;
+      best_T = T;
+    }
+  }
+  if (best_count < min_inliers) return false;
+  std::vector<Eigen::Vector3d> s2, o2;
+  for (int k = 0; k < n; ++k)
+    if (stereoReprojectionError(rig, best_T, src[k], obs[k]) <= inlier_px) {
+      s2.push_back(src[k]);
+      o2.push_back(obs[k]);
+    }
+  refineStereoMotion(rig, s2, o2, std::max(1.0, inlier_px / 2), 8, &best_T);
+  for (int k = 0; k < n; ++k)
+    if (stereoReprojectionError(rig, best_T, src[k], obs[k]) <= inlier_px) inliers->push_back(m[k]);
+  if (static_cast<int>(inliers->size()) < min_inliers) {
+    inliers->clear();
+    return false;
+  }
+  *T_camera_object = best_T;
+  return true;
+}
+
+}  // namespace dymslam
