@@ -48,7 +48,7 @@ Result<MapUpdate> LocalMapper::insertKeyframe(const TrackedFrame& f, MapId map_i
       Observation o;
       o.u_l = ft.kp.pt.x;
       o.v = ft.kp.pt.y;
-      o.u_r = ft.u_right >= 0 ? ft.u_right : -1.0;
+      o.u_r = ft.u_right >= 0 && !ft.stereo_direct ? ft.u_right : -1.0;
       o.sigma = std::pow(params_.octave_scale, std::max(0, ft.kp.octave));
       const MapPointId existing = map->pointForTrack(ft.track_id);
       if (existing.valid()) {
@@ -56,7 +56,7 @@ Result<MapUpdate> LocalMapper::insertKeyframe(const TrackedFrame& f, MapId map_i
         if (map->addObservation(up.keyframe, o).ok()) ++up.observations_added;
         continue;
       }
-      const bool stereo = ft.u_right >= 0 && ft.hasDepth() && ft.p_cur.allFinite();
+      const bool stereo = ft.u_right >= 0 && !ft.stereo_direct && ft.hasDepth() && ft.p_cur.allFinite();
       if (!stereo || ft.p_cur.z() < params_.min_depth || ft.p_cur.z() > params_.max_depth) continue;
       Result<MapPointId> p = map->addPoint(up.keyframe, o, f.T_world_camera * ft.p_cur,
                                            descriptorRow(f.descriptors, static_cast<int>(i)), ft.track_id);

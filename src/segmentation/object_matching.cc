@@ -20,6 +20,17 @@ int hamming256(const std::uint8_t* a, const std::uint8_t* b) {
   return d;
 }
 
+Eigen::Vector3d featureCentroid(const TrackedFrame& frame, const std::vector<int>& features) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int i : features)
+    if (frame.features[i].hasDepth()) {
+      c += frame.features[i].p_cur;
+      ++n;
+    }
+  return n ? Eigen::Vector3d(c / n) : c;
+}
+
 namespace {
 
 bool hasDescriptors(const TrackedFrame& frame) {
@@ -149,6 +160,47 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   }
   *T_camera_object = best_T;
   return true;
+}
+
+int alignToModel(const ObjectPoints& points, const SE3& T_camera_object, const std::vector<Eigen::Vector3d>& pts_cam,
+                 double search_m, double step_m, Eigen::Vector3d* shift) {
+  if (points.empty() || pts_cam.empty() || step_m <= 0) return 0;
+  auto key = [&](const Eigen::Vector3d& p) {
+    const long x = static_cast<long>(std::floor(p.x() / step_m)), y = static_cast<long>(std::floor(p.y() / step_m)),
+               z = static_cast<long>(std::floor(p.z() / step_m));
+    return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
+  };
+  std::unordered_map<long, Eigen::Vector3d> occ;  // voxel -> a model point in it (camera frame)
+  for (const auto& [k, p] : points) {
+    const Eigen::Vector3d pc = T_camera_object * p.p_obj;
+    occ.emplace(key(pc), pc);
+  }
+  const int n = static_cast<int>(std::lround(search_m / step_m));
+  int best = 0;
+  Eigen::Vector3d best_t = Eigen::Vector3d::Zero();
+  for (int ix = -n; ix <= n; ++ix)
+    for (int iy = -n; iy <= n; ++iy)
+      for (int iz = -n; iz <= n; ++iz) {
+        const Eigen::Vector3d t(ix * step_m, iy * step_m, iz * step_m);
+        int hits = 0;
+        for (const Eigen::Vector3d& p : pts_cam) hits += occ.count(key(p + t)) != 0;
+        // ties: the smaller shift
+        if (hits > best || (hits == best && hits > 0 && t.squaredNorm() < best_t.squaredNorm())) {
+          best = hits;
+          best_t = t;
+        }
+      }
+  if (best == 0) return 0;
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  int m = 0;
+  for (const Eigen::Vector3d& p : pts_cam) {
+    const auto it = occ.find(key(p + best_t));
+    if (it == occ.end()) continue;
+    d += it->second - (p + best_t);
+    ++m;
+  }
+  *shift = best_t + d / std::max(1, m);
+  return best;
 }
 
 }  // namespace dymslam

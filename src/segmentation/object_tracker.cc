@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "dymslam/segmentation/object_ba.h"
@@ -13,146 +11,11 @@
 namespace dymslam {
 namespace {
 
-Eigen::Vector3d centroidCam(const TrackedFrame& frame, const std::vector<int>& feats) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (int i : feats)
-    if (frame.features[i].hasDepth()) {
-      c += frame.features[i].p_cur;
-      ++n;
-    }
-  return n ? Eigen::Vector3d(c / n) : c;
-}
-
 bool velocitiesAgree(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double rel, double abs_m) {
   return (a - b).norm() <= rel * std::max(a.norm(), b.norm()) + abs_m;
 }
 
 }  // namespace
-
-// Features next to the object's (image radius, depth) that are not labelled with another
-// object and whose frame-to-frame 3D-3D motion fits the object's motion at least as well
-// as the camera's ego-motion join it.
-void ObjectTracker::growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
-                                 const std::vector<char>& claimed, const std::vector<int>& labels,
-                                 std::vector<int>* feats) const {
-  if (feats->empty()) return;
-  const double r2 = params_.grow_radius_px * params_.grow_radius_px;
-  std::vector<int> add;
-  for (std::size_t i = 0; i < frame.features.size(); ++i) {
-    const Feature& f = frame.features[i];
-    if (claimed[i] || labels[i] > 0 || !f.hasDepth() || f.u_right < 0 || f.track_id < 0) continue;
-    bool near = false;
-    for (int j : *feats) {
-      const Feature& g = frame.features[j];
-      if (!g.hasDepth()) continue;
-      const double du = f.kp.pt.x - g.kp.pt.x, dv = f.kp.pt.y - g.kp.pt.y;
-      if (du * du + dv * dv <= r2 && std::abs(f.depth - g.depth) <= params_.grow_depth_m) {
-        near = true;
-        break;
-      }
-    }
-    if (!near) continue;
-    // The oldest sample of the track within the window whose camera and object poses are
-    // known: a long baseline separates a slow object from the background.
-    const auto th = track_history_.find(f.track_id);
-    if (th == track_history_.end()) continue;
-    for (const auto& [idx, p_then] : th->second) {
-      if (idx >= frame.index) break;
-      const auto cam = camera_poses_.find(idx);
-      const auto oit = std::find_if(obj.T_co_history.begin(), obj.T_co_history.end(),
-                                    [idx = idx](const auto& e) { return e.first == idx; });
-      if (cam == camera_poses_.end() || oit == obj.T_co_history.end()) continue;
-      const SE3 M_obj = obj.T_co * oit->second.inverse();
-      const SE3 M_ego = frame.T_world_camera.inverse() * cam->second;
-      const Eigen::Vector3d obs(f.kp.pt.x, f.kp.pt.y, f.u_right);
-      const double r_obj = stereoReprojectionError(rig, M_obj, p_then, obs);
-      if (r_obj <= params_.object_huber_px && r_obj + params_.grow_margin_px <= stereoReprojectionError(rig, M_ego, p_then, obs))
-        add.push_back(static_cast<int>(i));
-      break;
-    }
-  }
-  feats->insert(feats->end(), add.begin(), add.end());
-}
-
-void ObjectTracker::recordTracks(const TrackedFrame& frame) {
-  for (const Feature& f : frame.features) {
-    if (f.track_id < 0 || !f.hasDepth()) continue;
-    auto& h = track_history_[f.track_id];
-    h.emplace_back(frame.index, f.p_cur);
-    while (!h.empty() && h.front().first + params_.grow_window_frames < frame.index) h.pop_front();
-  }
-  if (frame.index % 16 == 0)
-    for (auto it = track_history_.begin(); it != track_history_.end();)
-      it = it->second.empty() || it->second.back().first + params_.grow_window_frames < frame.index
-               ? track_history_.erase(it)
-               : std::next(it);
-}
-
-// This frame joins the object's window (observations of its stored points), which is then
-// bundle-adjusted; the object's pose is the adjusted newest frame.
-std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
-                                              const StereoRig& rig) {
-  ObjectWindowFrame wf;
-  wf.index = frame.index;
-  wf.T_object_camera = obj->T_co.inverse();
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    if (f.track_id < 0 || !f.hasDepth() || f.u_right < 0 || !obj->points.count(f.track_id)) continue;
-    wf.obs.emplace_back(f.track_id, Eigen::Vector3d(f.kp.pt.x, f.kp.pt.y, f.u_right));
-  }
-  if (!obj->window.empty() && frame.index > obj->window.back().index + static_cast<std::uint64_t>(params_.persist_max_gap))
-    obj->window.clear();  // seen again after long: the old frames no longer anchor it
-  const auto wf_obs = wf.obs;
-  obj->window.push_back(std::move(wf));
-  while (static_cast<int>(obj->window.size()) > params_.object_ba_window) obj->window.pop_front();
-  const std::deque<ObjectWindowFrame> window_before = obj->window;
-  const ObjectPoints points_before = obj->points;
-  const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 10.0);
-  if (!st.ran) return {};
-  const SE3 T_new = obj->window.back().T_object_camera.inverse();
-  const double jump = (T_new.translation() - obj->T_co.translation()).norm();
-  const double turn = Eigen::AngleAxisd(T_new.linear() * obj->T_co.linear().transpose()).angle();
-  if (!T_new.matrix().allFinite() || T_new.translation().z() <= 0 || jump > params_.max_jump_m || turn > 0.35) {
-    obj->window = window_before;  // a diverged solve (too few or bad observations): keep the tracked pose
-    obj->points = points_before;
-    return {};
-  }
-  obj->T_co = T_new;
-  obj->T_wo = frame.T_world_camera * obj->T_co;
-  // A point whose newest observation the solve rejected does not move with the object.
-  std::vector<long> dropped;
-  for (const auto& [key, uvr] : wf_obs)
-    if (std::none_of(obj->window.back().obs.begin(), obj->window.back().obs.end(), [&](const auto& o) { return o.first == key; }))
-      dropped.push_back(key);
-  for (long key : dropped) {
-    obj->points.erase(key);
-    for (ObjectWindowFrame& f : obj->window)
-      f.obs.erase(std::remove_if(f.obs.begin(), f.obs.end(), [&](const auto& o) { return o.first == key; }), f.obs.end());
-  }
-  return dropped;
-}
-
-// Constant velocity: the last frame-to-frame world motion (rotation about the object's
-// origin, translation from the averaged velocity), applied over the frames since it was seen.
-SE3 ObjectTracker::predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const {
-  const double gap = static_cast<double>(std::min<std::uint64_t>(frame_index - std::min(frame_index, obj.last_seen), 30));
-  SE3 T = obj.T_wo;
-  T.translation() += obj.v_world * gap;
-  if (gap <= 1.0) T.linear() = obj.w_rot * obj.T_wo.linear();  // a rotation rate is not extrapolated over gaps
-  return T;
-}
-
-// World velocity (per frame) of a cluster's centroid: where its motion puts the centroid
-// baseline_frames back, in that frame's world pose (nullopt: that camera pose unknown).
-std::optional<Eigen::Vector3d> ObjectTracker::clusterVelocity(const TrackedFrame& frame, const MotionCluster& mc) const {
-  const std::uint64_t L = static_cast<std::uint64_t>(std::max(1, mc.baseline_frames));
-  const auto it = camera_poses_.find(frame.index - std::min<std::uint64_t>(L, frame.index));
-  if (L > frame.index || it == camera_poses_.end()) return std::nullopt;
-  const Eigen::Vector3d c = centroidCam(frame, mc.features);
-  const Eigen::Vector3d then = it->second * (mc.T_cur_prev.inverse() * c);
-  return Eigen::Vector3d((frame.T_world_camera * c - then) / static_cast<double>(L));
-}
 
 ObjectTracker::ObjectTracker(SegmentationParams params) : params_(std::move(params)) {}
 
@@ -163,127 +26,6 @@ void ObjectTracker::reset() {
   camera_poses_.clear();
   track_history_.clear();
   has_prev_ = false;
-}
-
-void ObjectTracker::initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats) {
-  obj->T_co = SE3::Identity();
-  obj->T_co.translation() = centroidCam(frame, feats);
-  obj->T_wo = frame.T_world_camera * obj->T_co;
-}
-
-void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats) {
-  const SE3 T_oc = obj->T_co.inverse();
-  const bool with_desc = frame.descriptors.rows == static_cast<int>(frame.features.size()) && frame.descriptors.cols == 32;
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    if (!f.hasDepth() || f.track_id < 0) continue;
-    const Eigen::Vector3d p = T_oc * f.p_cur;
-    ObjectPoint& s = obj->points[f.track_id];
-    s.n = std::min(s.n + 1, 20);
-    s.p_obj = s.n == 1 ? p : Eigen::Vector3d(s.p_obj + (p - s.p_obj) / s.n);
-    s.last_seen = frame.index;
-    if (with_desc) {
-      std::copy(frame.descriptors.ptr<std::uint8_t>(i), frame.descriptors.ptr<std::uint8_t>(i) + 32, s.desc.begin());
-      s.has_desc = true;
-    }
-  }
-  if (obj->points.size() > 3000) {  // forget long-unseen points
-    for (auto it = obj->points.begin(); it != obj->points.end();)
-      it = frame.index - it->second.last_seen > 60 ? obj->points.erase(it) : std::next(it);
-  }
-}
-
-std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
-                                           const SE3& M, const StereoRig& rig, bool consecutive,
-                                           const std::vector<char>& claimed) {
-  const std::uint64_t gap = frame.index > obj->last_seen ? frame.index - obj->last_seen : 1;
-  SE3 T_pred;
-  if (consecutive) {
-    T_pred = M * obj->T_co;
-  } else {  // constant-velocity guess of the world pose, in the current camera
-    T_pred = frame.T_world_camera.inverse() * predictWorldPose(*obj, frame.index);
-  }
-  // Matches: the features' own tracks, then stored points found by projection.
-  std::vector<ObjectPointMatch> m;
-  std::vector<char> used(frame.features.size(), 0);
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    if (!f.hasDepth() || f.u_right < 0 || used[i]) continue;
-    if (obj->points.count(f.track_id)) {
-      m.push_back({i, f.track_id});
-      used[i] = 1;
-    }
-  }
-  if (params_.object_search_radius_px > 0) {
-    std::vector<char> busy = claimed;
-    for (int i : feats) busy[i] = 0;  // the object's own cluster features are free for it
-    for (std::size_t i = 0; i < used.size(); ++i) busy[i] = busy[i] || used[i];
-    ObjectPoints rest;
-    for (const auto& [key, p] : obj->points) {
-      bool matched = false;
-      for (const auto& mm : m) matched = matched || mm.key == key;
-      if (!matched) rest.emplace(key, p);
-    }
-    const double radius = params_.object_search_radius_px * (consecutive ? 1.0 : 2.5);
-    for (const ObjectPointMatch& pm : matchByProjection(rest, T_pred, frame, rig, busy, radius, 40, 0.8, 30)) m.push_back(pm);
-  }
-  std::vector<Eigen::Vector3d> src, obs;
-  for (const ObjectPointMatch& mm : m) {
-    const Feature& f = frame.features[mm.feature];
-    src.push_back(obj->points.at(mm.key).p_obj);
-    obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
-  }
-  SE3 T = T_pred;
-  bool refined = false;
-  std::vector<int> fit;
-  std::vector<ObjectPointMatch> fit_m;
-  if (src.size() >= 6) {
-    refineStereoMotion(rig, src, obs, params_.object_huber_px, 8, &T);
-    for (std::size_t k = 0; k < src.size(); ++k)
-      if (stereoReprojectionError(rig, T, src[k], obs[k]) <= params_.object_fit_px) fit_m.push_back(m[k]);
-    refined = fit_m.size() >= 6 && fit_m.size() >= 0.4 * src.size();
-    if (std::getenv("DYMSLAM_OBJ_DEBUG")) std::fprintf(stderr, "f%lu obj %d matches %zu (track %zu) fit %zu consecutive %d\n", (unsigned long)frame.index, obj->id, src.size(), feats.size(), fit_m.size(), (int)consecutive);
-  }
-  if (!refined && !consecutive && !feats.empty()) {  // back in view: recognise it by its descriptors
-    SE3 Tr;
-    if (relocaliseObject(obj->points, frame, feats, rig, 50, 0.9, params_.object_fit_px, 8,
-                         params_.seed + static_cast<std::uint32_t>(frame.index), &Tr, &fit_m)) {
-      T = Tr;
-      refined = true;
-    }
-  }
-  if (refined) {  // a pose far from the prediction is a wrong match, not a jump of the object
-    const double d = (T.translation() - T_pred.translation()).norm();
-    refined = d <= params_.max_jump_m + params_.reacquire_growth_m * static_cast<double>(std::min<std::uint64_t>(gap - 1, 30));
-  }
-  if (!refined) fit_m.clear();
-  for (const ObjectPointMatch& mm : fit_m) {
-    fit.push_back(mm.feature);
-    const long tid = frame.features[mm.feature].track_id;
-    if (tid >= 0 && tid != mm.key && !obj->points.count(tid)) {  // the point continues on the new track
-      obj->points[tid] = obj->points.at(mm.key);
-      obj->points.erase(mm.key);
-      renameWindowKey(&obj->window, mm.key, tid);
-    }
-  }
-  if (!refined) {
-    T = T_pred;
-    if (!consecutive) {  // no stored points seen again: place the old centroid on the new one
-      const Eigen::Vector3d c_obj = obj->T_wo.inverse() * obj->c_world;
-      T.translation() += centroidCam(frame, feats) - T * c_obj;
-    }
-  }
-  // Whatever the source (a cluster's motion included), a pose far from the constant-velocity
-  // prediction of the world pose is not believed.
-  const SE3 T_cv = frame.T_world_camera.inverse() * predictWorldPose(*obj, frame.index);
-  const double limit = params_.max_jump_m + params_.reacquire_growth_m * static_cast<double>(std::min<std::uint64_t>(gap - 1, 30));
-  if (!T.matrix().allFinite() || (T.translation() - T_cv.translation()).norm() > limit + (refined ? 0.0 : 0.5 * limit)) {
-    T = T_cv;
-    fit.clear();
-  }
-  obj->T_co = T;
-  obj->T_wo = frame.T_world_camera * T;
-  return fit;
 }
 
 ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const SegmentationResult& seg, const StereoRig& rig) {
@@ -341,7 +83,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   std::vector<Eigen::Vector3d> assigned_centroid(objects_.size());
   for (std::size_t k = 0; k < objects_.size(); ++k)
     if (!obj_clusters[k].empty())
-      assigned_centroid[k] = frame.T_world_camera * centroidCam(frame, seg.clusters[obj_clusters[k][0]].features);
+      assigned_centroid[k] = frame.T_world_camera * featureCentroid(frame, seg.clusters[obj_clusters[k][0]].features);
   const std::size_t n_assigned_objects = objects_.size();
 
   // Unassigned clusters: re-identify a lost object by its predicted centroid, else candidates.
@@ -350,7 +92,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const MotionCluster& mc = seg.clusters[c];
     if (mc.label == 0 || cluster_obj[c] >= 0 || static_cast<int>(mc.features.size()) < params_.min_object_features)
       continue;
-    const Eigen::Vector3d cw = frame.T_world_camera * centroidCam(frame, mc.features);
+    const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, mc.features);
     int found = -1;
     double best_d = std::numeric_limits<double>::infinity();
     // a fragment of an object seen in this frame (the engine split it)
@@ -504,6 +246,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     obj.initialised = true;
     feats = std::move(kept);
     if (consecutive && params_.grow_radius_px > 0) growFeatures(frame, rig, obj, claimed, out.feature_labels, &feats);
+    gateDepth(frame, &feats);
     for (int i : feats) claimed[i] = 1;
     std::sort(feats.begin(), feats.end());
     for (int i : feats) out.feature_labels[i] = obj.id;
@@ -523,7 +266,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         feats = std::move(stay);
       }
     }
-    const Eigen::Vector3d cw = frame.T_world_camera * centroidCam(frame, feats);
+    const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, feats);
     // velocity over the recent poses (stereo depth noise makes one step too noisy)
     // (of the pose's origin: it is refined against the stored points and less noisy)
     obj.c_history.emplace_back(frame.index, obj.T_wo.translation());

@@ -48,6 +48,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("max_jump_m", &max_jump_m);
   r.readInt("object_ba_window", &object_ba_window);
+  r.readDouble("depth_gate_m", &depth_gate_m);
   r.readInt("object_ba_iterations", &object_ba_iterations);
   r.readDouble("object_search_radius_px", &object_search_radius_px);
   r.readDouble("grow_radius_px", &grow_radius_px);
@@ -99,6 +100,7 @@ Status SegmentationParams::check() const {
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");
+  need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");
   need(object_ba_window >= 0 && object_ba_window <= 50, "Segmentation.object_ba_window must be in [0, 50]");
   need(object_ba_iterations >= 1 && object_ba_iterations <= 100, "Segmentation.object_ba_iterations must be in [1, 100]");
   need(fin(max_jump_m) && max_jump_m > 0, "Segmentation.max_jump_m must be > 0");

@@ -97,7 +97,8 @@ void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, T
   }
   ScopedTimer t(profiler_, "track.stereo");
   std::vector<float> ur;
-  if (!kr.empty()) ur = matchStereo(out->left_gray, right_gray, kl, dl, kr, dr, rig_, params_);
+  std::vector<char> direct;
+  if (!kr.empty()) ur = matchStereo(out->left_gray, right_gray, kl, dl, kr, dr, rig_, params_, &direct);
   out->features.resize(kl.size());
   out->descriptors = dl;
   const double bf = rig_.bf();
@@ -108,6 +109,9 @@ void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, T
       const double disp = kl[i].pt.x - ur[i];
       const double z = bf / disp;
       f.u_right = ur[i];
+      f.stereo_direct = direct[i] != 0;
+      f.stereo_ratio = stereoMatchRatio(out->left_gray, right_gray, static_cast<int>(std::lround(kl[i].pt.x)),
+                                        static_cast<int>(std::lround(kl[i].pt.y)), ur[i], params_.stereo_sad_half_window);
       f.depth = static_cast<float>(z);
       f.p_cur << (kl[i].pt.x - rig_.cx) * z / rig_.fx, (kl[i].pt.y - rig_.cy) * z / rig_.fy, z;
     }
@@ -187,7 +191,7 @@ bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame*
     o.p_ref = it->second.p_world;
     o.u = f.kp.pt.x;
     o.v = f.kp.pt.y;
-    o.ur = f.u_right >= 0 ? f.u_right : -1.0;
+    o.ur = f.u_right >= 0 && !f.stereo_direct ? f.u_right : -1.0;
     o.weight = 1.0 + 0.2 * std::min(it->second.n_inlier, 10);
     obs.push_back(o);
     feat_of_obs.push_back(i);
@@ -284,13 +288,13 @@ void Tracker::updateMap(const SE3& T_cw, bool pose_ok, bool keyframe, TrackedFra
       if (f.inlier) {
         ++mp.n_inlier;
         mp.outlier_streak = 0;
-        if (params_.fuse_observations && f.hasDepth()) addObservation(f, &mp);
+        if (params_.fuse_observations && f.hasDepth() && !f.stereo_direct) addObservation(f, &mp);
       } else if (pose_ok && f.label == 0 && ++mp.outlier_streak >= params_.max_outlier_streak) {
         // (no outlier counting on lost frames: the predicted pose proves nothing)
         map_.erase(it);
         dynamic_tracks_.insert(f.track_id);
       }
-    } else if (keyframe && f.hasDepth() && f.label == 0 && !dynamic_tracks_.count(f.track_id)) {
+    } else if (keyframe && f.hasDepth() && !f.stereo_direct && f.label == 0 && !dynamic_tracks_.count(f.track_id)) {
       MapPoint mp;
       addObservation(f, &mp);
       mp.last_seen = out->index;

@@ -5,6 +5,7 @@
 // segmentation time per call at the N used, and per object the id mapping and the
 // position RMSE after the least-squares constant offset.
 // Usage: segmentation_eval <sequence_dir> [n_frames] [--quiet]
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -88,12 +89,16 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_GROW_MARGIN")) sp.grow_margin_px = std::atof(k);
   if (const char* k = std::getenv("SEG_FIT")) sp.object_fit_px = std::atof(k);
   if (const char* k = std::getenv("SEG_PERSIST")) sp.persist_min_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_REACQ_GROWTH")) sp.reacquire_growth_m = std::atof(k);
+  if (const char* k = std::getenv("SEG_REACQ")) sp.reacquire_radius_m = std::atof(k);
+  if (const char* k = std::getenv("SEG_GATE")) sp.depth_gate_m = std::atof(k);
   if (const char* k = std::getenv("SEG_BA")) sp.object_ba_window = std::atoi(k);
   if (const char* k = std::getenv("SEG_LONG")) sp.long_baseline_frames = std::atoi(k);
   MotionSegmenter segmenter(sp);
   ObjectTracker objects(sp);
   double sum_agree = 0, sum_labelled = 0, sum_time = 0, max_time = 0;
   long sum_n = 0;
+  double sum_obj_ms = 0, max_obj_ms = 0;
   int frames = 0;
   std::map<int, std::map<int, int>> id_votes;  // est id -> gt id -> frames
   std::map<int, std::vector<std::pair<SE3, SE3>>> pose_pairs;  // (est id, gt id) below
@@ -109,7 +114,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cannot read frame %d of %s\n", i, dir.c_str());
       return 1;
     }
-    const TrackedFrame t = tracker.track(f);
+    TrackedFrame t = tracker.track(f);
+    if (std::getenv("SEG_DROP_BOUNDARY")) {  // diagnostic: features on GT boundary pixels lose their depth
+      char bn[64];
+      std::snprintf(bn, sizeof(bn), "/masks/%06d.png", i);
+      const cv::Mat bm = cv::imread(dir + bn, cv::IMREAD_GRAYSCALE);
+      for (Feature& ft : t.features)
+        if (bm.at<std::uint8_t>(cv::Point(ft.kp.pt)) == 255) {
+          ft.depth = -1;
+          ft.u_right = -1;
+          ft.has_prev = false;
+          ft.track_id = -1;
+        }
+    }
     SegmentationResult seg = segmenter.segment(t, rig);
     char mname[64];
     std::snprintf(mname, sizeof(mname), "/masks/%06d.png", i);
@@ -149,13 +166,31 @@ int main(int argc, char** argv) {
       }
       seg.has_static = !seg.clusters.empty();
     }
+    const auto t_obj0 = std::chrono::steady_clock::now();
     const ObjectFrameResult obj = objects.update(t, seg, rig);
+    const double obj_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_obj0).count();
+    sum_obj_ms += obj_ms;
+    max_obj_ms = std::max(max_obj_ms, obj_ms);
     tracker.setStaticLabels(obj.track_labels);
     char name[64];
     std::snprintf(name, sizeof(name), "/masks/%06d.png", i);
     const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
     if (mask.empty()) continue;
     auto gtAt = [&](int k) { return static_cast<int>(mask.at<std::uint8_t>(cv::Point(t.features[k].kp.pt))); };
+    if (std::getenv("SEG_RATIO")) {
+      static std::map<int, std::vector<float>> rs;
+      for (std::size_t k = 0; k < t.features.size(); ++k)
+        if (t.features[k].stereo_ratio >= 0) {
+          const int g = gtAt(static_cast<int>(k));
+          rs[g == 255 ? 255 : (g > 0 ? 1 : 0)].push_back(t.features[k].stereo_ratio);
+        }
+      if (i == n - 1)
+        for (auto& [g, v] : rs) {
+          std::sort(v.begin(), v.end());
+          std::printf("ratio class %d n=%zu p10 %.2f p50 %.2f p75 %.2f p90 %.2f p95 %.2f\n", g, v.size(), v[v.size() / 10], v[v.size() / 2],
+                      v[v.size() * 3 / 4], v[v.size() * 9 / 10], v[v.size() * 95 / 100]);
+        }
+    }
     if (std::getenv("SEG_RESID")) {
       diag_pose.push_back(t.T_world_camera);
       for (std::size_t k = 0; k < t.features.size(); ++k) {
@@ -288,6 +323,7 @@ int main(int argc, char** argv) {
       auto q = [&](double a) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(a * v.size()))]; };
       std::printf("resid K=%d gt%d n=%zu p10 %.2f p50 %.2f p90 %.2f p95 %.2f p99 %.2f\n", K, g, v.size(), q(0.1), q(0.5), q(0.9), q(0.95), q(0.99));
     }
+  std::printf("object tracking %.1f ms mean / %.1f ms max per frame\n", n ? sum_obj_ms / n : 0.0, max_obj_ms);
   std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
   for (const auto& [id, m] : id_votes) {
     std::printf("est object %d:", id);
@@ -317,7 +353,9 @@ int main(int argc, char** argv) {
       for (const auto& [g, e] : pairs) {
         const Eigen::Vector3d a = (g * X).translation(), b = e.translation();
         const Eigen::AngleAxisd rg(g.linear() * pairs.front().first.linear().transpose()), re(e.linear() * pairs.front().second.linear().transpose());
-        std::fprintf(fp, "%f %f %f %f %f %f %.2f %.2f\n", a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), rg.angle() * 57.3, re.angle() * 57.3);
+        const Eigen::Vector3d pk = g.linear().transpose() * (e.translation() - g.translation());
+        std::fprintf(fp, "%f %f %f %f %f %f %.2f %.2f %.3f %.3f %.3f\n", a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), rg.angle() * 57.3,
+                     re.angle() * 57.3, pk.x(), pk.y(), pk.z());
       }
       std::fclose(fp);
     }

@@ -34,6 +34,9 @@ struct ObjectPointMatch {
 
 int hamming256(const std::uint8_t* a, const std::uint8_t* b);
 
+// Mean camera-frame point of the given features that have depth (zero if none).
+Eigen::Vector3d featureCentroid(const TrackedFrame& frame, const std::vector<int>& features);
+
 // Stored points seen within `max_age` frames, projected with T_camera_object, each
 // matched to the best unclaimed stereo feature within `radius_px` (Hamming <= max_hamming,
 // best < ratio * second best, depth within 0.1 m + 10 % of the prediction). Points whose
@@ -49,5 +52,13 @@ std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, cons
 bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
                       const StereoRig& rig, int max_hamming, double ratio, double inlier_px, int min_inliers,
                       std::uint32_t seed, SE3* T_camera_object, std::vector<ObjectPointMatch>* inliers);
+
+// Translation (camera frame) that best lays the given camera-frame points onto the stored
+// points placed with T_camera_object: a grid search over +-search_m in step_m steps of the
+// number of points landing in an occupied voxel (size step_m) of the model, then the mean
+// offset of those points to their voxels' centres. Returns the number of points that land
+// (0: none; *shift untouched).
+int alignToModel(const ObjectPoints& points, const SE3& T_camera_object, const std::vector<Eigen::Vector3d>& pts_cam,
+                 double search_m, double step_m, Eigen::Vector3d* shift);
 
 }  // namespace dymslam

@@ -42,25 +42,30 @@ struct SegmentationParams {
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 10;     // smaller clusters never become objects
   int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
-  double reacquire_radius_m = 0.8;
-  double reacquire_growth_m = 0.1;  // ... plus this much per frame since it was last seen  // re-identify a lost object whose predicted centroid is this near
+  // Re-identification of a lost object by the predicted centroid of a new cluster.
+  double reacquire_radius_m = 0.8;  // within this of the prediction
+  double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
   double object_huber_px = 2.0;     // object pose refinement kernel
-  // An object keeps the tracks labelled with it (also in frames where no cluster of it is
-  // found: a slow or stopped object) while this many of them fit its pose (0: off).
+  double object_fit_px = 4.0;       // a stored point fits the object's pose within this (pixels)
+  double max_jump_m = 0.3;          // an object pose this far from the prediction is rejected (+ growth per gap frame)
+  // Persistence: an object keeps the tracks labelled with it, and finds its stored points
+  // again by projection, also in frames where no motion cluster of it is found (a slow or
+  // stopped object), while at least persist_min_features of them fit its pose (0: off).
   int persist_min_features = 6;
-  int persist_max_gap = 5;
-  double persist_min_motion_m = 0.05;  // ... unless its world position moved less over the last 15 frames without a cluster
-  int object_ba_window = 8;         // frames of an object's local bundle adjustment (< 3: off)
-  int object_ba_iterations = 5;
-  double max_jump_m = 0.3;          // a refined object pose this far from the prediction is rejected          // ... for this many frames after it was last seen
+  int persist_max_gap = 5;          // ... up to this many frames after it was last seen
+  double persist_min_motion_m = 0.05;  // ... unless it moved less over 15 frames without a cluster
   double object_search_radius_px = 8;  // stored points searched by projection (0: off; x2.5 after a gap)
-  // Unlabelled features within this image radius (and grow_depth_m in depth) of an
-  // object's features, whose motion fits the object's, join it (0: off).
+  // Growth: unlabelled features within grow_radius_px in the image (and grow_depth_m in
+  // depth) of an object's features join it when their motion over the track's oldest
+  // sample within grow_window_frames fits the object's by grow_margin_px better than the
+  // ego-motion (0: off).
   double grow_radius_px = 20;
   double grow_depth_m = 0.2;
-  double grow_margin_px = 1.0;      // ... by this much better than the ego-motion
-  int grow_window_frames = 8;       // ... over the track's oldest sample within this window
-  double object_fit_px = 4.0;       // a stored point fits the object's pose within this
+  double grow_margin_px = 1.0;
+  int grow_window_frames = 8;
+  double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
+  int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
+  int object_ba_iterations = 5;
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;
 

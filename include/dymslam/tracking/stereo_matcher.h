@@ -13,11 +13,13 @@ namespace dymslam {
 
 // For each left keypoint: the sub-pixel right column (u_right), or -1 where no
 // match passed the checks (band, disparity range from min/max depth, Hamming
-// threshold, ratio test, SAD minimum inside the search window).
+// threshold, ratio test, SAD minimum inside the search window); keypoints without a
+// descriptor match get the direct row search (searchDisparitySad) when enabled.
 std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gray,
                                const std::vector<cv::KeyPoint>& kps_left, const cv::Mat& desc_left,
                                const std::vector<cv::KeyPoint>& kps_right, const cv::Mat& desc_right,
-                               const StereoRig& rig, const TrackerParams& params);
+                               const StereoRig& rig, const TrackerParams& params,
+                               std::vector<char>* direct = nullptr);  // per left keypoint: from the direct search
 
 // Direct search for a left pixel without a descriptor match: zero-mean SAD of the
 // (2w+1)^2 patch along the same row of the right image over disparities [d_min, d_max];
@@ -25,6 +27,13 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
 // away) and not on the range border; sub-pixel by a parabola. Returns false otherwise.
 bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, int d_min, int d_max,
                         int half_window, double uniqueness, float* u_right);
+
+// Zero-mean SAD of the left patch at (u_left, v) against the right patch at round(u_right),
+// divided by the left patch's own absolute deviation from its mean: ~0 for a clean match,
+// large where the two patches differ (an occlusion edge: the background beside a nearer
+// surface is not the same in both images). Negative when a patch leaves the image.
+float stereoMatchRatio(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, float u_right,
+                       int half_window);
 
 // SAD refinement of one match: searches u_right_guess +- search around the integer
 // column, fits a parabola through the minimum. Returns false where the minimum lies
