@@ -110,7 +110,8 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   while (static_cast<int>(obj->window.size()) > params_.object_ba_window) obj->window.pop_front();
   const std::deque<ObjectWindowFrame> window_before = obj->window;
   const ObjectPoints points_before = obj->points;
-  const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 10.0);
+  // no time budget: the result must not depend on the machine load (runs are deterministic)
+  const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 0.0);
   if (!st.ran) return {};
   const SE3 T_new = obj->window.back().T_object_camera.inverse();
   const double jump = (T_new.translation() - obj->T_co.translation()).norm();

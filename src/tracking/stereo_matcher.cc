@@ -53,34 +53,6 @@ bool refineDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
   return true;
 }
 
-float stereoMatchRatio(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, float u_right,
-                       int half_window) {
-  const int w = half_window, ur = static_cast<int>(std::lround(u_right));
-  if (v - w < 0 || v + w >= left_gray.rows || u_left - w < 0 || u_left + w >= left_gray.cols || ur - w < 0 ||
-      ur + w >= right_gray.cols)
-    return -1.f;
-  const int n = (2 * w + 1) * (2 * w + 1);
-  int sum_l = 0, sum_r = 0;
-  for (int y = -w; y <= w; ++y) {
-    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y);
-    const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
-    for (int x = -w; x <= w; ++x) {
-      sum_l += pl[u_left + x];
-      sum_r += pr[ur + x];
-    }
-  }
-  long sad = 0, dev = 0;
-  for (int y = -w; y <= w; ++y) {
-    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y);
-    const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
-    for (int x = -w; x <= w; ++x) {
-      sad += std::abs(n * (pl[u_left + x] - pr[ur + x]) - (sum_l - sum_r));
-      dev += std::abs(n * pl[u_left + x] - sum_l);
-    }
-  }
-  return dev > 0 ? static_cast<float>(static_cast<double>(sad) / dev) : -1.f;
-}
-
 bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, int d_min, int d_max,
                         int half_window, double uniqueness, float* u_right) {
   const int w = half_window;

@@ -110,8 +110,6 @@ void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, T
       const double z = bf / disp;
       f.u_right = ur[i];
       f.stereo_direct = direct[i] != 0;
-      f.stereo_ratio = stereoMatchRatio(out->left_gray, right_gray, static_cast<int>(std::lround(kl[i].pt.x)),
-                                        static_cast<int>(std::lround(kl[i].pt.y)), ur[i], params_.stereo_sad_half_window);
       f.depth = static_cast<float>(z);
       f.p_cur << (kl[i].pt.x - rig_.cx) * z / rig_.fx, (kl[i].pt.y - rig_.cy) * z / rig_.fy, z;
     }

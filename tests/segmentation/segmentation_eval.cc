@@ -177,20 +177,6 @@ int main(int argc, char** argv) {
     const cv::Mat mask = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
     if (mask.empty()) continue;
     auto gtAt = [&](int k) { return static_cast<int>(mask.at<std::uint8_t>(cv::Point(t.features[k].kp.pt))); };
-    if (std::getenv("SEG_RATIO")) {
-      static std::map<int, std::vector<float>> rs;
-      for (std::size_t k = 0; k < t.features.size(); ++k)
-        if (t.features[k].stereo_ratio >= 0) {
-          const int g = gtAt(static_cast<int>(k));
-          rs[g == 255 ? 255 : (g > 0 ? 1 : 0)].push_back(t.features[k].stereo_ratio);
-        }
-      if (i == n - 1)
-        for (auto& [g, v] : rs) {
-          std::sort(v.begin(), v.end());
-          std::printf("ratio class %d n=%zu p10 %.2f p50 %.2f p75 %.2f p90 %.2f p95 %.2f\n", g, v.size(), v[v.size() / 10], v[v.size() / 2],
-                      v[v.size() * 3 / 4], v[v.size() * 9 / 10], v[v.size() * 95 / 100]);
-        }
-    }
     if (std::getenv("SEG_RESID")) {
       diag_pose.push_back(t.T_world_camera);
       for (std::size_t k = 0; k < t.features.size(); ++k) {

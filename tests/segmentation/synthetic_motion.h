@@ -79,7 +79,7 @@ class SyntheticSequence {
     std::normal_distribution<double> noise(0, noise_px_);
     std::uniform_real_distribution<double> u01(0, 1);
     std::map<long, Meas> cur;
-    auto measure = [&](long key, const Eigen::Vector3d& pw, int label) {
+    auto measure = [&](long key, const Eigen::Vector3d& pw, int label, long ident) {
       const Eigen::Vector3d pc = T_cw * pw;
       if (pc.z() < 0.5) return;
       const double u = rig.fx * pc.x() / pc.z() + rig.cx + noise(rng_);
@@ -91,13 +91,14 @@ class SyntheticSequence {
       m.uvr = Eigen::Vector3d(u, v, ur);
       m.p = Eigen::Vector3d((u - rig.cx) * z / rig.fx, (v - rig.cy) * z / rig.fy, z);
       m.label = label;
+      m.ident = ident;
       cur[key] = m;
     };
-    for (std::size_t i = 0; i < static_pts_.size(); ++i) measure(static_cast<long>(i), static_pts_[i], 0);
+    for (std::size_t i = 0; i < static_pts_.size(); ++i) measure(static_cast<long>(i), static_pts_[i], 0, static_cast<long>(i));
     for (const SynthObject& o : objects_) {
       if (!o.visible(f)) continue;
       const SE3 T = o.pose(f);
-      for (std::size_t i = 0; i < o.points.size(); ++i) measure(key(o, i, f), T * o.points[i], o.id);
+      for (std::size_t i = 0; i < o.points.size(); ++i) measure(key(o, i, f), T * o.points[i], o.id, 1000000L * o.id + static_cast<long>(i));
     }
     for (const auto& [k, m] : cur) {
       Feature ft;
@@ -123,18 +124,26 @@ class SyntheticSequence {
       ft.track_id = k;
       out.frame.features.push_back(ft);
       out.gt_label.push_back(label);
+      if (with_descriptors) {  // a fixed random descriptor per physical point
+        std::mt19937 d(static_cast<std::uint32_t>(m.ident * 2654435761u + 17));
+        cv::Mat row(1, 32, CV_8U);
+        for (int b = 0; b < 32; ++b) row.at<std::uint8_t>(b) = static_cast<std::uint8_t>(d() & 0xff);
+        out.frame.descriptors.push_back(row);
+      }
     }
     prev_ = std::move(cur);
     return out;
   }
 
   Eigen::Vector3d camera_velocity = Eigen::Vector3d(0, 0, 0.08);
+  bool with_descriptors = false;  // TrackedFrame::descriptors, one fixed row per physical point
   double camera_yaw_rate = 0.004;
 
  private:
   struct Meas {
     Eigen::Vector3d uvr, p;
     int label = 0;
+    long ident = 0;  // the physical point (same after an occlusion; gives its descriptor)
   };
   // Object points get a new track key after each occlusion (the tracker would start new tracks).
   static long key(const SynthObject& o, std::size_t i, int f) {

@@ -116,3 +116,63 @@ TEST(Features, SpreadOverTheGrid) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(StereoMatcher, DirectSearchRecoversKnownDisparity) {
+  for (double d : {5.3, 12.6, 30.25}) {
+    const cv::Mat left = texture(0, 320, 120), right = texture(d, 320, 120);
+    std::vector<double> err;
+    for (int u = 80; u < 300; u += 7)
+      for (int v = 20; v < 100; v += 9) {
+        float ur = -1;
+        if (searchDisparitySad(left, right, u, v, 1, 60, 5, 0.7, &ur)) err.push_back(std::abs((u - ur) - d));
+      }
+    ASSERT_GT(err.size(), 200u) << "d=" << d;
+    std::sort(err.begin(), err.end());
+    EXPECT_LT(err[err.size() / 2], 0.1) << "median error, d=" << d;
+    EXPECT_LT(err[err.size() * 95 / 100], 0.3) << "95th percentile error, d=" << d;
+  }
+}
+
+TEST(StereoMatcher, DirectSearchRejectsAmbiguousAndOutOfRangeMatches) {
+  // Vertical stripes with a period of 8 px: every 8 px of disparity fits as well.
+  cv::Mat stripes(60, 200, CV_8U);
+  for (int x = 0; x < stripes.cols; ++x) stripes.col(x).setTo(x % 8 < 4 ? 40 : 200);
+  float ur = -1;
+  EXPECT_FALSE(searchDisparitySad(stripes, stripes, 120, 30, 1, 40, 5, 0.7, &ur));
+  // The true disparity outside the searched range, or the window outside the image.
+  const cv::Mat left = texture(0, 320, 120), right = texture(20, 320, 120);
+  EXPECT_FALSE(searchDisparitySad(left, right, 150, 60, 30, 60, 5, 0.7, &ur) && std::abs((150 - ur) - 20) < 1);
+  EXPECT_FALSE(searchDisparitySad(left, right, 3, 60, 1, 60, 5, 0.7, &ur));
+}
+
+TEST(StereoMatcher, FeaturesWithoutDescriptorMatchGetTheDirectSearch) {
+  const StereoRig r = rig();
+  TrackerParams p;
+  p.stereo_max_hamming = -1;  // no descriptor match passes: only the direct search remains
+  FeatureExtractor fe(p);
+  const cv::Mat left = texture(0, r.width, r.height), right = texture(9.3, r.width, r.height);
+  std::vector<cv::KeyPoint> kl, kr;
+  cv::Mat dl, dr;
+  fe.extract(left, &kl, &dl);
+  fe.extract(right, &kr, &dr);
+  std::vector<char> direct;
+  const std::vector<float> ur = matchStereo(left, right, kl, dl, kr, dr, r, p, &direct);
+  int n = 0, good = 0;
+  for (std::size_t i = 0; i < kl.size(); ++i) {
+    if (ur[i] < 0) continue;
+    EXPECT_TRUE(direct[i]);
+    ++n;
+    good += std::abs((kl[i].pt.x - ur[i]) - 9.3) < 0.3;
+  }
+  EXPECT_GT(n, static_cast<int>(kl.size() / 2));
+  EXPECT_GT(good, 0.95 * n);
+  p.stereo_search_uniqueness = 0;  // direct search off: nothing
+  const std::vector<float> none = matchStereo(left, right, kl, dl, kr, dr, r, p, &direct);
+  EXPECT_TRUE(std::all_of(none.begin(), none.end(), [](float u) { return u < 0; }));
+}
+
+}  // namespace
+}  // namespace dymslam

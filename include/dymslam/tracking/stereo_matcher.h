@@ -28,13 +28,6 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
 bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, int d_min, int d_max,
                         int half_window, double uniqueness, float* u_right);
 
-// Zero-mean SAD of the left patch at (u_left, v) against the right patch at round(u_right),
-// divided by the left patch's own absolute deviation from its mean: ~0 for a clean match,
-// large where the two patches differ (an occlusion edge: the background beside a nearer
-// surface is not the same in both images). Negative when a patch leaves the image.
-float stereoMatchRatio(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v, float u_right,
-                       int half_window);
-
 // SAD refinement of one match: searches u_right_guess +- search around the integer
 // column, fits a parabola through the minimum. Returns false where the minimum lies
 // on the search border or a patch leaves the image.

@@ -17,7 +17,6 @@ struct Feature {
   float u_right = -1;         // <0: no stereo match
   bool stereo_direct = false; // u_right from the direct row search (no descriptor match): used by
                               // segmentation, not by the camera pose or the tracker's map
-  float stereo_ratio = -1;    // stereoMatchRatio of the stereo match (<0: none)
   float depth = -1;           // <0: no valid depth
   Eigen::Vector3d p_cur = Eigen::Vector3d::Zero();   // 3D in the current camera frame (if depth valid)
   bool has_prev = false;      // matched to a feature of the previous frame

@@ -1,0 +1,275 @@
+// Object matching (projection search, descriptor relocalisation, model alignment), the
+// per-object window BA, slow objects found by the long-baseline pass, and objects kept
+// by their stored points when the motion clusters stop - all on synthetic data with
+// known answers.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "dymslam/segmentation/motion_segmenter.h"
+#include "dymslam/segmentation/object_ba.h"
+#include "dymslam/segmentation/object_matching.h"
+#include "dymslam/segmentation/object_tracker.h"
+#include "synthetic_motion.h"
+
+namespace dymslam {
+namespace {
+
+std::array<std::uint8_t, 32> randomDescriptor(std::mt19937& rng) {
+  std::array<std::uint8_t, 32> d{};
+  for (auto& b : d) b = static_cast<std::uint8_t>(rng() & 0xff);
+  return d;
+}
+
+double rotationDeg(const SE3& a, const SE3& b) {
+  return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() * 180.0 / M_PI;
+}
+
+// An object of n points (box of `size` m) with descriptors, and a frame that sees it with
+// pose T_co (exact stereo pixels plus noise) and `n_distract` features elsewhere.
+struct MatchScene {
+  ObjectPoints points;
+  TrackedFrame frame;
+  std::vector<long> key_of_feature;  // -1 for distractors
+};
+
+MatchScene makeScene(const SE3& T_co, int n, double size, int n_distract, double noise_px, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-size / 2, size / 2);
+  std::normal_distribution<double> noise(0, noise_px);
+  const StereoRig rig = test::devRig();
+  MatchScene s;
+  cv::Mat desc(0, 32, CV_8U);
+  auto addFeature = [&](const Eigen::Vector3d& pc, const std::array<std::uint8_t, 32>& d, long key) {
+    if (pc.z() < 0.5) return;
+    Feature f;
+    const double ul = rig.fx * pc.x() / pc.z() + rig.cx + noise(rng), v = rig.fy * pc.y() / pc.z() + rig.cy + noise(rng);
+    const double ur = ul - rig.bf() / pc.z() + noise(rng);
+    if (ul < 0 || v < 0 || ul >= rig.width || v >= rig.height) return;
+    f.kp.pt = cv::Point2f(static_cast<float>(ul), static_cast<float>(v));
+    f.u_right = static_cast<float>(ur);
+    const double z = rig.bf() / (ul - ur);
+    f.depth = static_cast<float>(z);
+    f.p_cur = Eigen::Vector3d((ul - rig.cx) * z / rig.fx, (v - rig.cy) * z / rig.fy, z);
+    f.track_id = 5000 + static_cast<long>(s.frame.features.size());  // tracks unknown to the object
+    s.frame.features.push_back(f);
+    desc.push_back(cv::Mat(1, 32, CV_8U, const_cast<std::uint8_t*>(d.data())).clone());
+    s.key_of_feature.push_back(key);
+  };
+  for (int i = 0; i < n; ++i) {
+    ObjectPoint p;
+    p.p_obj = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    p.desc = randomDescriptor(rng);
+    p.has_desc = true;
+    p.n = 3;
+    s.points.emplace(100 + i, p);
+    addFeature(T_co * p.p_obj, p.desc, 100 + i);
+  }
+  std::uniform_real_distribution<double> ux(-3, 3), uz(3, 12);
+  for (int i = 0; i < n_distract; ++i) addFeature(Eigen::Vector3d(ux(rng), ux(rng) * 0.4, uz(rng)), randomDescriptor(rng), -1);
+  s.frame.descriptors = desc;
+  s.frame.index = 10;
+  return s;
+}
+
+TEST(ObjectMatching, ProjectionFindsTheStoredPointsOnly) {
+  const SE3 T_co = test::makePose(0.2, Eigen::Vector3d(0.3, 0.1, 4.0));
+  MatchScene s = makeScene(T_co, 40, 0.6, 200, 0.3, 7);
+  // The prediction is off by 2 cm and 0.5 deg: the search radius covers it.
+  SE3 T_pred = T_co;
+  T_pred.translation() += Eigen::Vector3d(0.02, -0.01, 0.02);
+  T_pred.linear() = Eigen::AngleAxisd(0.009, Eigen::Vector3d::UnitY()).toRotationMatrix() * T_co.linear();
+  std::vector<char> claimed(s.frame.features.size(), 0);
+  const std::vector<ObjectPointMatch> m = matchByProjection(s.points, T_pred, s.frame, test::devRig(), claimed, 8, 40, 0.8, 30);
+  int right = 0, wrong = 0;
+  for (const ObjectPointMatch& mm : m) (s.key_of_feature[mm.feature] == mm.key ? right : wrong) += 1;
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GE(right, 36) << "of 40";
+  // Claimed features (another object's) are not matched.
+  for (const ObjectPointMatch& mm : m) claimed[mm.feature] = 1;
+  EXPECT_TRUE(matchByProjection(s.points, T_pred, s.frame, test::devRig(), claimed, 8, 40, 0.8, 30).empty());
+  // Points not seen for longer than max_age are not searched.
+  for (auto& [k, p] : s.points) p.last_seen = 0;
+  std::fill(claimed.begin(), claimed.end(), 0);
+  EXPECT_TRUE(matchByProjection(s.points, T_pred, s.frame, test::devRig(), claimed, 8, 40, 0.8, 5).empty());
+}
+
+TEST(ObjectMatching, RelocaliseRecoversThePoseAmongOutliers) {
+  const SE3 T_co = test::makePose(-0.6, Eigen::Vector3d(-0.4, 0.2, 3.0));
+  MatchScene s = makeScene(T_co, 30, 0.5, 20, 0.3, 11);
+  std::vector<int> all(s.frame.features.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  SE3 T;
+  std::vector<ObjectPointMatch> inl;
+  ASSERT_TRUE(relocaliseObject(s.points, s.frame, all, test::devRig(), 50, 0.9, 3.0, 10, 3, &T, &inl));
+  EXPECT_LT((T.translation() - T_co.translation()).norm(), 0.02);
+  EXPECT_LT(rotationDeg(T, T_co), 1.0);
+  for (const ObjectPointMatch& mm : inl) EXPECT_EQ(s.key_of_feature[mm.feature], mm.key);
+  EXPECT_GE(inl.size(), 25u);
+  // Only distractors: nothing to recognise.
+  std::vector<int> distractors;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (s.key_of_feature[i] < 0) distractors.push_back(static_cast<int>(i));
+  EXPECT_FALSE(relocaliseObject(s.points, s.frame, distractors, test::devRig(), 50, 0.9, 3.0, 10, 3, &T, &inl));
+}
+
+TEST(ObjectMatching, AlignToModelFindsTheShift) {
+  const SE3 T_co = test::makePose(0.3, Eigen::Vector3d(0.2, 0.0, 4.0));
+  MatchScene s = makeScene(T_co, 300, 0.6, 0, 0.0, 5);
+  // The frame sees a part of the object, displaced by a known shift in the camera frame.
+  const Eigen::Vector3d shift(0.23, -0.12, 0.31);
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < s.frame.features.size() && pts.size() < 60; i += 3) pts.push_back(s.frame.features[i].p_cur - shift);
+  Eigen::Vector3d found;
+  const int hits = alignToModel(s.points, T_co, pts, 1.0, 0.05, &found);
+  EXPECT_GE(hits, 20);  // sparse model points: a third of the points land in an occupied voxel
+  EXPECT_LT((found - shift).norm(), 0.04) << found.transpose();
+}
+
+TEST(ObjectBa, WindowAdjustmentReducesPoseAndPointErrors) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::normal_distribution<double> px(0, 0.3), dt(0, 0.03), da(0, 0.015);
+  const StereoRig rig = test::devRig();
+  std::vector<Eigen::Vector3d> truth;
+  ObjectPoints pts;
+  for (int i = 0; i < 40; ++i) {
+    truth.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    ObjectPoint p;
+    p.p_obj = truth.back() + Eigen::Vector3d(dt(rng), dt(rng), 3 * dt(rng));  // depth-like noise
+    pts.emplace(i, p);
+  }
+  std::deque<ObjectWindowFrame> window;
+  std::vector<SE3> T_true;
+  double err_before = 0;
+  for (int k = 0; k < 8; ++k) {
+    // camera relative to the object: the object turns 2 deg and moves 4 cm per frame
+    const SE3 T_co = test::makePose(0.035 * k, Eigen::Vector3d(0.04 * k, 0, 4.0 + 0.02 * k));
+    T_true.push_back(T_co.inverse());
+    ObjectWindowFrame f;
+    f.index = static_cast<std::uint64_t>(k);
+    SE3 noisy = T_co.inverse();
+    if (k > 0) {
+      noisy.translation() += Eigen::Vector3d(dt(rng), dt(rng), dt(rng));
+      noisy.linear() = Eigen::AngleAxisd(da(rng), Eigen::Vector3d::UnitY()).toRotationMatrix() * noisy.linear();
+    }
+    f.T_object_camera = noisy;
+    // error measure: where the object is in the camera (what the tracker reports)
+    err_before += (noisy.inverse().translation() - T_co.translation()).norm();
+    for (int i = 0; i < 40; ++i) {
+      const Eigen::Vector3d pc = T_co * truth[i];
+      const double ul = rig.fx * pc.x() / pc.z() + rig.cx + px(rng), v = rig.fy * pc.y() / pc.z() + rig.cy + px(rng);
+      f.obs.emplace_back(i, Eigen::Vector3d(ul, v, ul - rig.bf() / pc.z() + px(rng)));
+    }
+    window.push_back(f);
+  }
+  const ObjectBaStats st = adjustObjectWindow(rig, &window, &pts, 10, 0);
+  ASSERT_TRUE(st.ran);
+  EXPECT_EQ(st.frames, 8);
+  double err_after = 0;
+  for (int k = 0; k < 8; ++k)
+    err_after += (window[k].T_object_camera.inverse().translation() - T_true[k].inverse().translation()).norm();
+  EXPECT_LT(err_after, 0.5 * err_before) << "before " << err_before << " after " << err_after;
+  EXPECT_LT((window[0].T_object_camera.translation() - T_true[0].translation()).norm(), 1e-9) << "oldest frame fixed";
+  double pe = 0;
+  for (int i = 0; i < 40; ++i) pe += (pts.at(i).p_obj - truth[i]).norm();
+  EXPECT_LT(pe / 40, 0.03);
+  // Renaming a key follows the point in every window frame.
+  renameWindowKey(&window, 3, 77);
+  for (const auto& f : window)
+    for (const auto& [key, uvr] : f.obs) EXPECT_NE(key, 3);
+}
+
+// A slow object: less image motion per frame than the inlier threshold, clearly more over
+// the long baseline.
+test::SynthObject slowObject(test::SyntheticSequence& seq) {
+  test::SynthObject a;
+  a.id = 1;
+  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.8);
+  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.8, 0.2, 5));
+  a.velocity = Eigen::Vector3d(-0.025, 0, 0.08);  // about 1.7 px per frame relative to the static world
+  return a;
+}
+
+TEST(MotionSegmenter, LongBaselinePassFindsASlowObject) {
+  for (int long_frames : {0, 6}) {
+    test::SyntheticSequence seq(21, 0.3);
+    seq.addStatic(400);
+    const test::SynthObject a = slowObject(seq);
+    seq.addObject(a);
+    SegmentationParams p;
+    p.long_baseline_frames = long_frames;
+    MotionSegmenter seg(p);
+    int frames_found = 0, static_in_object = 0, object_features = 0;
+    for (int f = 0; f < 20; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      const SegmentationResult r = seg.segment(sf.frame, test::devRig());
+      bool found = false;
+      for (const MotionCluster& c : r.clusters) {
+        if (c.label == 0) continue;
+        found = true;
+        EXPECT_EQ(c.baseline_frames, long_frames > 0 ? long_frames : 1);
+        for (int i : c.features) (sf.gt_label[i] == 1 ? object_features : static_in_object) += 1;
+      }
+      frames_found += found;
+    }
+    if (long_frames == 0) {
+      EXPECT_LE(frames_found, 2) << "one-frame motion alone should not separate this object";
+    } else {
+      EXPECT_GE(frames_found, 12) << "of the 14 frames with a 6-frame baseline";
+      EXPECT_LE(static_in_object, object_features / 20);
+    }
+  }
+}
+
+TEST(ObjectTracker, ObjectIsKeptByItsStoredPointsWhenClustersStop) {
+  test::SyntheticSequence seq(5, 0.3);
+  seq.with_descriptors = true;
+  seq.addStatic(400);
+  test::SynthObject a;
+  a.id = 1;
+  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.7);
+  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
+  a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
+  a.yaw_rate = 0.02;
+  seq.addObject(a);
+  MotionSegmenter seg;
+  ObjectTracker tracker;
+  const StereoRig rig = test::devRig();
+  int id = -1, kept = 0, persisted = 0;
+  std::vector<std::pair<SE3, SE3>> poses;
+  for (int f = 0; f < 30; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    SegmentationResult r = seg.segment(sf.frame, rig);
+    if (f >= 12) {  // from here on segmentation finds no motion cluster (as for a stopped object)
+      for (std::size_t c = 1; c < r.clusters.size(); ++c)
+        for (int i : r.clusters[c].features) r.labels[i] = 0;
+      r.clusters.resize(std::min<std::size_t>(r.clusters.size(), 1));
+    }
+    const ObjectFrameResult o = tracker.update(sf.frame, r, rig);
+    for (const ObjectObservation& ob : o.objects) {
+      int on_object = 0;
+      for (int i : ob.features) on_object += sf.gt_label[i] == 1;
+      EXPECT_GE(on_object, 0.9 * ob.features.size()) << "frame " << f;
+      if (f < 12) {
+        id = ob.id;
+        continue;
+      }
+      EXPECT_EQ(ob.id, id);
+      ++kept;
+      persisted += ob.persisted;
+      poses.push_back({a.pose(f), ob.T_world_object});
+    }
+  }
+  ASSERT_GE(id, 1);
+  EXPECT_GE(kept, 17) << "of the 18 frames without clusters";
+  EXPECT_EQ(persisted, kept);
+  // Its pose keeps following the object: a constant offset to the ground truth.
+  ASSERT_GE(poses.size(), 5u);
+  const SE3 X = poses.front().first.inverse() * poses.front().second;
+  for (const auto& [gt, est] : poses) EXPECT_LT(((gt * X).translation() - est.translation()).norm(), 0.15);
+}
+
+}  // namespace
+}  // namespace dymslam
