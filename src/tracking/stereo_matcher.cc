@@ -66,16 +66,20 @@ bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
     const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y);
     for (int x = -w; x <= w; ++x) sum_l += pl[u_left + x];
   }
-  // Column sums of the right patch rows, so each candidate's mean costs O(2w+1).
+  // Column sums of the right rows v-w..v+w, so each candidate's patch sum is a sliding
+  // window over them.
   const int span = d_max - d_min + 1;
+  const int x0 = u_left - d_max - w, x1 = u_left - d_min + w;  // right columns used
+  std::vector<int> col(x1 - x0 + 1, 0);
+  for (int y = -w; y <= w; ++y) {
+    const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
+    for (int x = x0; x <= x1; ++x) col[x - x0] += pr[x];
+  }
   std::vector<int> cost(span);
   for (int k = 0; k < span; ++k) {
     const int ur = u_left - (d_min + k);
     int sum_r = 0;
-    for (int y = -w; y <= w; ++y) {
-      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
-      for (int x = -w; x <= w; ++x) sum_r += pr[ur + x];
-    }
+    for (int x = ur - w; x <= ur + w; ++x) sum_r += col[x - x0];
     const int dm = sum_l - sum_r;
     int sad = 0;
     for (int y = -w; y <= w; ++y) {
@@ -149,7 +153,10 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
       if (params.stereo_search_uniqueness > 0 &&
           searchDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
                              static_cast<int>(std::floor(d_min)), static_cast<int>(std::ceil(d_max)),
-                             params.stereo_sad_half_window, params.stereo_search_uniqueness, &ur)) {
+                             std::min(3, params.stereo_sad_half_window), params.stereo_search_uniqueness, &ur) &&
+          // the cheap 7x7 search, then the sub-pixel refinement with the full window
+          refineDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+                             static_cast<int>(std::lround(ur)), params.stereo_sad_half_window, 2, &ur)) {
         const double disp = kl.pt.x - ur;
         if (disp >= d_min && disp <= d_max && disp > 0) {
           u_right[i] = ur;
