@@ -9,6 +9,35 @@
 #include "dymslam/tracking/features.h"
 
 namespace dymslam {
+namespace {
+
+// Zero-mean SAD of the (2w+1)^2 patches at (u_left, v) and (ur, v), scaled by n (integers);
+// dm = n * (mean_left - mean_right).
+int zsad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int ur, int v, int w, int n, int dm) {
+  int sad = 0;
+  for (int y = -w; y <= w; ++y) {
+    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
+    const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + ur;
+    for (int x = -w; x <= w; ++x) sad += std::abs(n * (pl[x] - pr[x]) - dm);
+  }
+  return sad;
+}
+
+// The smallest cost (not on the border of the range) and the sub-sample offset of the
+// parabola through it and its neighbours (in [-1, 1]).
+bool costMinimum(const int* cost, int span, int* best, double* delta) {
+  int b = 0;
+  for (int k = 1; k < span; ++k)
+    if (cost[k] < cost[b]) b = k;
+  if (b == 0 || b == span - 1) return false;
+  const double c1 = cost[b - 1], c2 = cost[b], c3 = cost[b + 1];
+  const double denom = 2.0 * (c1 + c3 - 2.0 * c2);
+  *delta = denom > 0 ? (c1 - c3) / denom : 0.0;
+  *best = b;
+  return *delta >= -1 && *delta <= 1;
+}
+
+}  // namespace
 
 bool refineDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int u_left, int v,
                         int u_right_guess, int half_window, int search, float* u_right) {
@@ -33,22 +62,11 @@ bool refineDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
       for (int x = -w; x <= w; ++x) sum_r += pr[ur + x];
     }
     const int dm = sum_l - sum_r;  // n * (mean_l - mean_r)
-    int sad = 0;
-    for (int y = -w; y <= w; ++y) {
-      const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
-      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + ur;
-      for (int x = -w; x <= w; ++x) sad += std::abs(n * (pl[x] - pr[x]) - dm);
-    }
-    cost[k] = sad;
+    cost[k] = zsad(left_gray, right_gray, u_left, ur, v, w, n, dm);
   }
   int best = 0;
-  for (int k = 1; k < span; ++k)
-    if (cost[k] < cost[best]) best = k;
-  if (best == 0 || best == span - 1) return false;
-  const double c1 = cost[best - 1], c2 = cost[best], c3 = cost[best + 1];
-  const double denom = 2.0 * (c1 + c3 - 2.0 * c2);
-  double delta = denom > 0 ? (c1 - c3) / denom : 0.0;
-  if (delta < -1 || delta > 1) return false;
+  double delta = 0;
+  if (!costMinimum(cost, span, &best, &delta)) return false;
   *u_right = static_cast<float>(u_right_guess - search + best + delta);
   return true;
 }
@@ -81,26 +99,15 @@ bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
     int sum_r = 0;
     for (int x = ur - w; x <= ur + w; ++x) sum_r += col[x - x0];
     const int dm = sum_l - sum_r;
-    int sad = 0;
-    for (int y = -w; y <= w; ++y) {
-      const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
-      const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + ur;
-      for (int x = -w; x <= w; ++x) sad += std::abs(n * (pl[x] - pr[x]) - dm);
-    }
-    cost[k] = sad;
+    cost[k] = zsad(left_gray, right_gray, u_left, ur, v, w, n, dm);
   }
   int best = 0;
-  for (int k = 1; k < span; ++k)
-    if (cost[k] < cost[best]) best = k;
-  if (best == 0 || best == span - 1) return false;
+  double delta = 0;
+  if (!costMinimum(cost.data(), span, &best, &delta)) return false;
   int second = INT_MAX;
   for (int k = 0; k < span; ++k)
     if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
   if (second != INT_MAX && cost[best] >= uniqueness * second) return false;
-  const double c1 = cost[best - 1], c2 = cost[best], c3 = cost[best + 1];
-  const double denom = 2.0 * (c1 + c3 - 2.0 * c2);
-  const double delta = denom > 0 ? (c1 - c3) / denom : 0.0;
-  if (delta < -1 || delta > 1) return false;
   // disparity d = d_min + best + delta (cost index k is disparity - d_min)
   *u_right = static_cast<float>(u_left - (d_min + best + delta));
   return true;
