@@ -165,42 +165,53 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
 int alignToModel(const ObjectPoints& points, const SE3& T_camera_object, const std::vector<Eigen::Vector3d>& pts_cam,
                  double search_m, double step_m, Eigen::Vector3d* shift) {
   if (points.empty() || pts_cam.empty() || step_m <= 0) return 0;
-  auto key = [&](const Eigen::Vector3d& p) {
-    const long x = static_cast<long>(std::floor(p.x() / step_m)), y = static_cast<long>(std::floor(p.y() / step_m)),
-               z = static_cast<long>(std::floor(p.z() / step_m));
-    return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
-  };
-  std::unordered_map<long, Eigen::Vector3d> occ;  // voxel -> a model point in it (camera frame)
-  for (const auto& [k, p] : points) {
-    const Eigen::Vector3d pc = T_camera_object * p.p_obj;
-    occ.emplace(key(pc), pc);
-  }
-  const int n = static_cast<int>(std::lround(search_m / step_m));
-  int best = 0;
-  Eigen::Vector3d best_t = Eigen::Vector3d::Zero();
-  for (int ix = -n; ix <= n; ++ix)
-    for (int iy = -n; iy <= n; ++iy)
-      for (int iz = -n; iz <= n; ++iz) {
-        const Eigen::Vector3d t(ix * step_m, iy * step_m, iz * step_m);
-        int hits = 0;
-        for (const Eigen::Vector3d& p : pts_cam) hits += occ.count(key(p + t)) != 0;
-        // ties: the smaller shift
-        if (hits > best || (hits == best && hits > 0 && t.squaredNorm() < best_t.squaredNorm())) {
-          best = hits;
-          best_t = t;
+  std::vector<Eigen::Vector3d> model;
+  model.reserve(points.size());
+  for (const auto& [k, p] : points) model.push_back(T_camera_object * p.p_obj);
+  // Occupancy grid of the model with voxel size v; the best shift on a grid of step v
+  // within +-range around `center` (ties: the one nearer the center).
+  auto search = [&](const Eigen::Vector3d& center, double range, double v, int* hits) {
+    auto key = [v](const Eigen::Vector3d& p) {
+      const long x = static_cast<long>(std::floor(p.x() / v)), y = static_cast<long>(std::floor(p.y() / v)),
+                 z = static_cast<long>(std::floor(p.z() / v));
+      return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
+    };
+    std::unordered_map<long, Eigen::Vector3d> occ;
+    for (const Eigen::Vector3d& m : model) occ.emplace(key(m), m);
+    const int n = static_cast<int>(std::lround(range / v));
+    int best = 0;
+    Eigen::Vector3d best_t = center;
+    for (int ix = -n; ix <= n; ++ix)
+      for (int iy = -n; iy <= n; ++iy)
+        for (int iz = -n; iz <= n; ++iz) {
+          const Eigen::Vector3d t = center + Eigen::Vector3d(ix, iy, iz) * v;
+          int h = 0;
+          for (const Eigen::Vector3d& p : pts_cam) h += occ.count(key(p + t)) != 0;
+          if (h > best || (h == best && h > 0 && (t - center).squaredNorm() < (best_t - center).squaredNorm())) {
+            best = h;
+            best_t = t;
+          }
         }
-      }
-  if (best == 0) return 0;
-  Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  int m = 0;
-  for (const Eigen::Vector3d& p : pts_cam) {
-    const auto it = occ.find(key(p + best_t));
-    if (it == occ.end()) continue;
-    d += it->second - (p + best_t);
-    ++m;
-  }
-  *shift = best_t + d / std::max(1, m);
-  return best;
+    // the mean offset of the landing points to the model points of their voxels
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    int m = 0;
+    for (const Eigen::Vector3d& p : pts_cam) {
+      const auto it = occ.find(key(p + best_t));
+      if (it == occ.end()) continue;
+      d += it->second - (p + best_t);
+      ++m;
+    }
+    *hits = best;
+    return Eigen::Vector3d(best_t + (m ? Eigen::Vector3d(d / m) : Eigen::Vector3d::Zero()));
+  };
+  // coarse (2 x step) over the whole range, then fine around the coarse answer
+  int hits = 0;
+  const Eigen::Vector3d coarse = search(Eigen::Vector3d::Zero(), search_m, 2 * step_m, &hits);
+  if (hits == 0) return 0;
+  const Eigen::Vector3d fine = search(coarse, 2 * step_m, step_m, &hits);
+  if (hits == 0) return 0;
+  *shift = fine;
+  return hits;
 }
 
 }  // namespace dymslam
