@@ -184,14 +184,11 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
 void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig,
                                               SegmentationResult* res) const {
   const auto t0 = std::chrono::steady_clock::now();
-  // The frame long_baseline_frames back, or (at the start, after a reset) the oldest one
-  // seen at least 3 frames back.
-  const std::uint64_t L_max = static_cast<std::uint64_t>(params_.long_baseline_frames);
+  const std::uint64_t L = static_cast<std::uint64_t>(params_.long_baseline_frames);
   const PastFrame* old = nullptr;
   for (const PastFrame& h : history_)
-    if (h.index + L_max >= frame.index && h.index + 3 <= frame.index && (!old || h.index < old->index)) old = &h;
+    if (h.index + L == frame.index) old = &h;
   if (!old) return;
-  const std::uint64_t L = frame.index - old->index;
   // Candidates: features not in a moving cluster whose track has depth L frames back.
   TrackedFrame f2;
   f2.index = frame.index;

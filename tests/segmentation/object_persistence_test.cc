@@ -209,8 +209,7 @@ TEST(MotionSegmenter, LongBaselinePassFindsASlowObject) {
       for (const MotionCluster& c : r.clusters) {
         if (c.label == 0) continue;
         found = true;
-        // the long pass spans 6 frames, or all there are (>= 3) in the first frames
-        EXPECT_EQ(c.baseline_frames, long_frames > 0 ? std::min(f, long_frames) : 1);
+        EXPECT_EQ(c.baseline_frames, long_frames > 0 ? long_frames : 1);
         for (int i : c.features) (sf.gt_label[i] == 1 ? object_features : static_in_object) += 1;
       }
       frames_found += found;
@@ -218,7 +217,7 @@ TEST(MotionSegmenter, LongBaselinePassFindsASlowObject) {
     if (long_frames == 0) {
       EXPECT_LE(frames_found, 2) << "one-frame motion alone should not separate this object";
     } else {
-      EXPECT_GE(frames_found, 14) << "of the 17 frames with a baseline of 3 to 6 frames";
+      EXPECT_GE(frames_found, 12) << "of the 14 frames with a 6-frame baseline";
       EXPECT_LE(static_in_object, object_features / 20);
     }
   }

@@ -26,8 +26,7 @@ struct SegmentationParams {
   int baseline_frames = 1;          // motions between the current frame and this many frames back
   // Second pass for slow objects: the features the first pass calls static (or leaves
   // out) are segmented again with correspondences along their tracks from this many
-  // frames back (or, in the first frames, as many as there are, at least 3; 0: off); motions
-  // found there join the frame's clusters.
+  // frames back (0: off); motions found there join the frame's clusters.
   int long_baseline_frames = 6;
   double long_inlier_threshold_px = 3.0;  // inlier threshold of that pass
   int drift_frames = 0;              // multi-frame drift test window (0: off; 15 finds slow objects)
