@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 #include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -151,7 +153,14 @@ namespace {
 // by dymslam_eval. Thresholds are the tracking issue's targets (half of libviso2's
 // errors on dev_corridor: ATE <= 0.2 % of the path, rotation RMSE <= 0.45 deg; ATE <= 1 cm
 // on dev_turntable, where big textured objects move in front of a nearly still camera).
-void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_deg) {
+struct ObjectBounds {
+  int gt_id;
+  double min_tracked;     // tracked_fraction
+  double max_pos_rmse_m;  // position RMSE after the constant offset
+};
+
+void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_deg,
+                    const std::vector<ObjectBounds>& objects = {}) {
   const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/" + name;
   if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
   const std::string out = tmp("e2e_" + name);
@@ -168,9 +177,23 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
   EXPECT_LE(ate, max_ate_m) << name;
   EXPECT_LE(rot, max_rot_deg) << name;
   std::printf("%s: ATE %.2f cm, rotation RMSE %.3f deg\n", name.c_str(), ate * 100, rot);
+  // Objects (regression bounds a little below the measured figures; see the issue notes).
+  for (const ObjectBounds& b : objects) {
+    const auto& o = j["objects"][std::to_string(b.gt_id)];
+    ASSERT_FALSE(o["est_id"].is_null()) << name << ": object " << b.gt_id << " not found";
+    const double tracked = o["tracked_fraction"].get<double>(), pos = o["pos_rmse_m"].get<double>();
+    EXPECT_GE(tracked, b.min_tracked) << name << " object " << b.gt_id;
+    EXPECT_LE(pos, b.max_pos_rmse_m) << name << " object " << b.gt_id;
+    std::printf("%s object %d: tracked %.3f, position RMSE %.3f m\n", name.c_str(), b.gt_id, tracked, pos);
+  }
+  if (!objects.empty()) EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
 }
 
-TEST(OfflineEndToEnd, DevCorridorAccuracy) { expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45); }
-TEST(OfflineEndToEnd, DevTurntableAccuracy) { expectAccuracy("dev_turntable", 0.01, 0.45); }
+// Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's driving object (2)
+// (its spinning object is not found yet).
+TEST(OfflineEndToEnd, DevCorridorAccuracy) {
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.8, 0.4}, {2, 0.8, 0.05}});
+}
+TEST(OfflineEndToEnd, DevTurntableAccuracy) { expectAccuracy("dev_turntable", 0.01, 0.45, {{2, 0.5, 0.15}}); }
 
 }  // namespace
