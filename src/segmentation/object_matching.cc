@@ -162,6 +162,29 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   return true;
 }
 
+double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
+                       int max_hamming, double ratio) {
+  if (!hasDescriptors(frame) || features.empty() ||
+      std::none_of(points.begin(), points.end(), [](const auto& kp) { return kp.second.has_desc; }))
+    return -1;
+  int good = 0;
+  for (int i : features) {
+    int best = INT_MAX, second = INT_MAX;
+    for (const auto& [key, p] : points) {
+      if (!p.has_desc) continue;
+      const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
+      if (d < best) {
+        second = best;
+        best = d;
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    good += best <= max_hamming && (second == INT_MAX || best < ratio * second);
+  }
+  return static_cast<double>(good) / features.size();
+}
+
 int alignToModel(const ObjectPoints& points, const SE3& T_camera_object, const std::vector<Eigen::Vector3d>& pts_cam,
                  double search_m, double step_m, Eigen::Vector3d* shift) {
   if (points.empty() || pts_cam.empty() || step_m <= 0) return 0;

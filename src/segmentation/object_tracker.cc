@@ -125,10 +125,15 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       const Eigen::Vector3d pred = objects_[k].c_world + objects_[k].v_world * gap;
       const double d = (cw - pred).norm();
       if (v_c && !velocitiesAgree(*v_c, objects_[k].v_world, 0.5, 0.03)) continue;  // moves otherwise
-      if (d < params_.reacquire_radius_m + params_.reacquire_growth_m * gap) {
-        found = k;
-        break;
+      if (d >= params_.reacquire_radius_m + params_.reacquire_growth_m * gap) continue;
+      // Lost for longer than persistence bridges: nearness alone could hand the id to another
+      // object moving nearby; enough of the cluster's descriptors must be found in its points.
+      if (gap > params_.persist_max_gap && params_.reacquire_min_descriptor_share > 0) {
+        const double share = descriptorShare(objects_[k].points, frame, mc.features, 50, 0.9);
+        if (share >= 0 && share < params_.reacquire_min_descriptor_share) continue;
       }
+      found = k;
+      break;
     }
     if (found >= 0) {
       cluster_obj[c] = found;
@@ -265,6 +270,14 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         }
         feats = std::move(stay);
       }
+    }
+    if (params_.rotation_smoothing > 0 && consecutive) {
+      // A distant object's rotation is weakly determined by its few points: the measured
+      // rotation is blended with the constant-rate prediction (the position is kept).
+      const Eigen::Quaterniond qp(nearestRotation(obj.w_rot * T_wo_prev.linear())), qm(obj.T_wo.linear());
+      obj.T_wo.linear() = qp.slerp(1.0 - params_.rotation_smoothing, qm).toRotationMatrix();
+      obj.T_co = frame.T_world_camera.inverse() * obj.T_wo;
+      if (!obj.window.empty() && obj.window.back().index == frame.index) obj.window.back().T_object_camera = obj.T_co.inverse();
     }
     const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, feats);
     // velocity over the recent poses (stereo depth noise makes one step too noisy)

@@ -50,6 +50,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("object_ba_window", &object_ba_window);
   r.readDouble("depth_gate_m", &depth_gate_m);
   r.readInt("object_ba_iterations", &object_ba_iterations);
+  r.readDouble("rotation_smoothing", &rotation_smoothing);
   r.readDouble("object_search_radius_px", &object_search_radius_px);
   r.readDouble("grow_radius_px", &grow_radius_px);
   r.readDouble("grow_depth_m", &grow_depth_m);
@@ -69,6 +70,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("confirm_frames", &confirm_frames);
   r.readDouble("reacquire_radius_m", &reacquire_radius_m);
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
+  r.readDouble("reacquire_min_descriptor_share", &reacquire_min_descriptor_share);
   r.readDouble("object_huber_px", &object_huber_px);
   if (!r.errors().empty()) return Error{joinMessages("bad segmentation settings: ", r.errors())};
   return check();
@@ -103,6 +105,8 @@ Status SegmentationParams::check() const {
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");
   need(object_ba_window >= 0 && object_ba_window <= 50, "Segmentation.object_ba_window must be in [0, 50]");
   need(object_ba_iterations >= 1 && object_ba_iterations <= 100, "Segmentation.object_ba_iterations must be in [1, 100]");
+  need(fin(rotation_smoothing) && rotation_smoothing >= 0 && rotation_smoothing < 1,
+       "Segmentation.rotation_smoothing must be in [0, 1)");
   need(fin(max_jump_m) && max_jump_m > 0, "Segmentation.max_jump_m must be > 0");
   need(fin(object_search_radius_px) && object_search_radius_px >= 0, "Segmentation.object_search_radius_px must be >= 0 (0: off)");
   need(fin(grow_radius_px) && grow_radius_px >= 0, "Segmentation.grow_radius_px must be >= 0 (0: off)");
@@ -122,6 +126,8 @@ Status SegmentationParams::check() const {
   need(min_object_features >= 3, "Segmentation.min_object_features must be >= 3");
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
   need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
+  need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,
+       "Segmentation.reacquire_min_descriptor_share must be in [0, 1]");
   need(fin(reacquire_growth_m) && reacquire_growth_m >= 0, "Segmentation.reacquire_growth_m must be >= 0");
   need(fin(object_huber_px) && object_huber_px > 0, "Segmentation.object_huber_px must be > 0");
   if (!e.empty()) return Error{joinMessages("bad segmentation settings: ", e)};

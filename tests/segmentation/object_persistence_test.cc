@@ -4,6 +4,9 @@
 // known answers.
 #include <cmath>
 #include <random>
+#include <set>
+#include <map>
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -112,6 +115,16 @@ TEST(ObjectMatching, RelocaliseRecoversThePoseAmongOutliers) {
   for (std::size_t i = 0; i < all.size(); ++i)
     if (s.key_of_feature[i] < 0) distractors.push_back(static_cast<int>(i));
   EXPECT_FALSE(relocaliseObject(s.points, s.frame, distractors, test::devRig(), 50, 0.9, 3.0, 10, 3, &T, &inl));
+}
+
+TEST(ObjectMatching, DescriptorShareTellsTheObjectFromAnother) {
+  const SE3 T_co = test::makePose(0.1, Eigen::Vector3d(0.0, 0.1, 3.0));
+  MatchScene s = makeScene(T_co, 30, 0.5, 30, 0.3, 13);
+  std::vector<int> own, other;
+  for (std::size_t i = 0; i < s.key_of_feature.size(); ++i) (s.key_of_feature[i] >= 0 ? own : other).push_back(static_cast<int>(i));
+  EXPECT_GT(descriptorShare(s.points, s.frame, own, 50, 0.9), 0.9);
+  EXPECT_LT(descriptorShare(s.points, s.frame, other, 50, 0.9), 0.1);
+  EXPECT_LT(descriptorShare(ObjectPoints{}, s.frame, own, 50, 0.9), 0.0) << "nothing to compare";
 }
 
 TEST(ObjectMatching, AlignToModelFindsTheShift) {
@@ -269,6 +282,47 @@ TEST(ObjectTracker, ObjectIsKeptByItsStoredPointsWhenClustersStop) {
   ASSERT_GE(poses.size(), 5u);
   const SE3 X = poses.front().first.inverse() * poses.front().second;
   for (const auto& [gt, est] : poses) EXPECT_LT(((gt * X).translation() - est.translation()).norm(), 0.15);
+}
+
+TEST(ObjectTracker, AnotherObjectWhereALostOneWasExpectedGetsItsOwnId) {
+  for (bool with_gate : {false, true}) {
+    test::SyntheticSequence seq(8, 0.3);
+    seq.with_descriptors = true;
+    seq.addStatic(400);
+    test::SynthObject a;  // seen in frames 0-9, then gone
+    a.id = 1;
+    a.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.7);
+    a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
+    a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
+    a.last_frame = 9;
+    test::SynthObject b = a;  // another object (other descriptors) where a would be at frame 16
+    b.id = 2;
+    b.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.7);
+    b.T_wo0 = test::makePose(0, Eigen::Vector3d(-1.0, 0.3, 6.3) - 16 * a.velocity);  // a would be at (-1.1, 0.3, 6.28)
+    b.first_frame = 16;
+    b.last_frame = 1000;
+    seq.addObject(a);
+    seq.addObject(b);
+    SegmentationParams p;
+    if (!with_gate) p.reacquire_min_descriptor_share = 0;
+    MotionSegmenter seg(p);
+    ObjectTracker tracker(p);
+    std::map<int, std::set<int>> ids;  // gt -> est ids
+    for (int f = 0; f < 26; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, test::devRig()), test::devRig());
+      for (const ObjectObservation& o : r.objects) {
+        std::map<int, int> c;
+        for (int i : o.features) ++c[sf.gt_label[i]];
+        const int gt = std::max_element(c.begin(), c.end(), [](auto& x, auto& y) { return x.second < y.second; })->first;
+        if (gt > 0) ids[gt].insert(o.id);
+      }
+    }
+    ASSERT_TRUE(ids.count(1) && ids.count(2));
+    const bool shared = ids[2].count(*ids[1].begin()) > 0;
+    if (with_gate) EXPECT_FALSE(shared) << "object 2 took the lost object's id";
+    else EXPECT_TRUE(shared) << "without the descriptor gate nearness alone hands the id over (the case the gate is for)";
+  }
 }
 
 }  // namespace

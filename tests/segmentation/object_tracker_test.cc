@@ -53,6 +53,7 @@ SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthOb
 
 TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   test::SyntheticSequence seq(11, 0.5);
+  seq.with_descriptors = true;  // re-identification after the occlusion compares descriptors
   seq.addStatic(500);
   test::SynthObject a;
   a.id = 1;

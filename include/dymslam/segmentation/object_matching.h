@@ -53,6 +53,12 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
                       const StereoRig& rig, int max_hamming, double ratio, double inlier_px, int min_inliers,
                       std::uint32_t seed, SE3* T_camera_object, std::vector<ObjectPointMatch>* inliers);
 
+// Share of the given features (with descriptors) whose best descriptor match among the
+// stored points passes max_hamming and the ratio test; -1 when nothing can be compared (no
+// descriptors in the frame or among the points, no features).
+double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
+                       int max_hamming, double ratio);
+
 // Translation (camera frame) that best lays the given camera-frame points onto the stored
 // points placed with T_camera_object: a grid search over +-search_m in step_m steps of the
 // number of points landing in an occupied voxel (size step_m) of the model, then the mean

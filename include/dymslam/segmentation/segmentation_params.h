@@ -45,6 +45,8 @@ struct SegmentationParams {
   // Re-identification of a lost object by the predicted centroid of a new cluster.
   double reacquire_radius_m = 0.8;  // within this of the prediction
   double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
+  double reacquire_min_descriptor_share = 0.2;  // after a long loss, this share of the cluster's
+                                                // descriptors must match the object's points (0: off)
   double object_huber_px = 2.0;     // object pose refinement kernel
   double object_fit_px = 4.0;       // a stored point fits the object's pose within this (pixels)
   double max_jump_m = 0.3;          // an object pose this far from the prediction is rejected (+ growth per gap frame)
@@ -66,6 +68,7 @@ struct SegmentationParams {
   double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
   int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
   int object_ba_iterations = 5;
+  double rotation_smoothing = 0;    // weight of the predicted rotation against the measured one (0: none)
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;
 
