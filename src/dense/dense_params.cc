@@ -38,6 +38,9 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("fuse_stride", &fuse_stride);
   r.readDouble("fuse_max_depth", &fuse_max_depth);
   r.readInt("label_border", &label_border);
+  r.readBool("warp_keyframe_masks", &warp_keyframe_masks);
+  r.readInt("warp_max_age", &warp_max_age);
+  r.readInt("warp_stride", &warp_stride);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
   r.readInt("carve_min_votes", &carve_min_votes);
@@ -85,6 +88,8 @@ Status DenseParams::check() const {
   need(fuse_stride >= 1 && fuse_stride <= 16, "Dense.fuse_stride must be in [1, 16]");
   need(pos(fuse_max_depth), "Dense.fuse_max_depth must be > 0");
   need(label_border >= 0 && label_border <= 50, "Dense.label_border must be in [0, 50]");
+  need(warp_max_age >= 1 && warp_max_age <= 100, "Dense.warp_max_age must be in [1, 100]");
+  need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
   need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");

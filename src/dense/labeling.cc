@@ -100,6 +100,44 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
   return mask;
 }
 
+std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
+                                                      const SE3& T_object_camera, const StereoRig& rig, int stride) {
+  std::vector<Eigen::Vector3f> out;
+  if (labels.empty() || depth.empty() || labels.size() != depth.size() || stride < 1) return out;
+  const Eigen::Matrix3f R = T_object_camera.linear().cast<float>();
+  const Eigen::Vector3f t = T_object_camera.translation().cast<float>();
+  for (int y = 0; y < labels.rows; y += stride) {
+    const int* l = labels.ptr<int>(y);
+    const float* d = depth.ptr<float>(y);
+    for (int x = 0; x < labels.cols; x += stride) {
+      if (l[x] != label || !(d[x] > 0)) continue;
+      const Eigen::Vector3f pc((x - static_cast<float>(rig.cx)) * d[x] / static_cast<float>(rig.fx),
+                               (y - static_cast<float>(rig.cy)) * d[x] / static_cast<float>(rig.fy), d[x]);
+      out.push_back(R * pc + t);
+    }
+  }
+  return out;
+}
+
+int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels) {
+  if (mask.size() != labels->size()) return 0;
+  int changed = 0;
+  for (int y = 0; y < labels->rows; ++y) {
+    int* l = labels->ptr<int>(y);
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < labels->cols; ++x) {
+      if (l[x] == label && !m[x]) {
+        l[x] = 0;
+        ++changed;
+      } else if (l[x] == 0 && m[x]) {
+        l[x] = label;
+        ++changed;
+      }
+    }
+  }
+  return changed;
+}
+
 int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
                            std::vector<int>* labels) {
   const int M = sp.size();

@@ -1,5 +1,6 @@
 #include "dense_stage.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -71,9 +72,30 @@ void DenseStage::process(const FrameMsg& msg) {
     return labeler_->label(msg.left, depth, points, keyframe ? projectedMasks(msg) : std::map<int, cv::Mat>{});
   }();
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
+  if (params_.warp_keyframe_masks) warpKeyframeMasks(msg, keyframe, depth, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);
   if (options_.scene_every_frames > 0 && msg.index % options_.scene_every_frames == 0) writeScene(msg);
+}
+
+void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels) {
+  if (!msg.objects) return;
+  const SE3 T_cw = msg.frame->T_world_camera.inverse();
+  for (const auto& o : msg.objects->objects) {
+    const SE3 T_co = T_cw * o.T_world_object;
+    if (keyframe) {
+      KeyframeMask& km = keyframe_masks_[o.id];
+      km.index = msg.index;
+      km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
+      continue;
+    }
+    const auto it = keyframe_masks_.find(o.id);
+    if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
+        msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
+      continue;
+    const cv::Mat mask = projectModelMask(it->second.points_object, T_co, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
+    replaceObjectRegion(mask, o.id, labels);
+  }
 }
 
 void DenseStage::fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const cv::Mat& labels) {

@@ -7,6 +7,9 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "dymslam/core/profiler.h"
 #include "dymslam/core/stereo_rig.h"
@@ -46,6 +49,9 @@ class DenseStage {
   void fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const cv::Mat& labels);
   std::map<int, cv::Mat> projectedMasks(const FrameMsg& msg) const;
   void writeScene(const FrameMsg& msg);
+  // Keyframe: keeps each object's labelled pixels; other frames: replaces each object's
+  // region by its keyframe pixels moved with its pose.
+  void warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
 
   StereoRig rig_;
   DenseParams params_;
@@ -55,6 +61,11 @@ class DenseStage {
   std::unique_ptr<FrameLabeler> labeler_;
   std::unique_ptr<StaticVoxelMap> static_map_;
   std::map<int, std::unique_ptr<ObjectModel>> models_;
+  struct KeyframeMask {
+    std::uint64_t index = 0;
+    std::vector<Eigen::Vector3f> points_object;  // the object's keyframe pixels, object frame
+  };
+  std::map<int, KeyframeMask> keyframe_masks_;  // by object id
   int keyframes_ = 0;
   long long last_fused_ = -1;
 };

@@ -108,4 +108,39 @@ TEST(Labels, ProjectModelMaskCoversTheModel) {
 }
 
 }  // namespace
+TEST(Labels, KeyframeObjectPixelsFollowTheObjectsMotion) {
+  StereoRig rig;
+  rig.width = 200;
+  rig.height = 100;
+  rig.fx = rig.fy = 100;
+  rig.cx = 99.5;
+  rig.cy = 49.5;
+  rig.baseline = 0.1;
+  // Keyframe: object 3 covers the 20 x 20 px square u 90..109, v 40..59 at 2 m; a pixel of
+  // it without depth is left out; object 5 elsewhere.
+  cv::Mat labels(100, 200, CV_32S, cv::Scalar(0)), depth(100, 200, CV_32F, cv::Scalar(2.f));
+  labels(cv::Rect(90, 40, 20, 20)).setTo(3);
+  labels(cv::Rect(10, 10, 5, 5)).setTo(5);
+  depth.at<float>(45, 95) = 0.f;
+  SE3 T_co = SE3::Identity();  // object frame = keyframe camera, shifted
+  T_co.translation() = Eigen::Vector3d(0, 0, 0.5);
+  const std::vector<Eigen::Vector3f> pts = labelPixelsInObjectFrame(labels, depth, 3, T_co.inverse(), rig, 1);
+  EXPECT_EQ(pts.size(), 399u);
+  // Later frame: the object moved 0.2 m to the right (10 px at 2 m).
+  SE3 T_co2 = T_co;
+  T_co2.translation().x() += 0.2;
+  const cv::Mat mask = projectModelMask(pts, T_co2, rig, 0.0, 1, 3);
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 115), 255);
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 95), 0);
+  // This frame's superpixel labels still put the object at the old place: replaced.
+  cv::Mat now = labels.clone();
+  const int changed = replaceObjectRegion(mask, 3, &now);
+  EXPECT_GT(changed, 2 * 180);
+  EXPECT_EQ(now.at<int>(50, 95), 0);
+  EXPECT_EQ(now.at<int>(50, 115), 3);
+  EXPECT_EQ(now.at<int>(12, 12), 5) << "other objects are kept";
+  // Stride 2 keeps every second pixel in both directions.
+  EXPECT_EQ(labelPixelsInObjectFrame(labels, depth, 3, T_co.inverse(), rig, 2).size(), 100u);
+}
+
 }  // namespace dymslam

@@ -46,6 +46,11 @@ struct DenseParams {
   double voxel_size = 0.025;             // metres
   int fuse_stride = 1;                   // fuse every n-th pixel in x and y
   double fuse_max_depth = 12.0;          // metres
+  // Masks of frames between keyframes: each object's pixels of the last fused keyframe (with
+  // dense depth) moved by the object's pose change replace its superpixel labels.
+  bool warp_keyframe_masks = true;
+  int warp_max_age = 10;                 // keyframe masks older than this many frames are not used
+  int warp_stride = 2;                   // every n-th keyframe pixel is warped
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)

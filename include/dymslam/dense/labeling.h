@@ -40,6 +40,18 @@ std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<L
 cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
                          const StereoRig& rig, double voxel_size, int min_splat, int close_kernel, int dilate = 0);
 
+// The pixels labelled `label` in a keyframe's label image (CV_32S) that have depth (CV_32F
+// metres, 0 = none), every `stride`-th pixel in both directions, as points of the object's
+// frame: T_object_camera * back-projected pixel. Non-keyframe masks are these points
+// projected with the object's pose of that frame (projectModelMask).
+std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
+                                                      const SE3& T_object_camera, const StereoRig& rig, int stride);
+
+// Replaces object `label`'s region in `labels` (CV_32S) by `mask` (CV_8U, 255 inside): its
+// pixels outside the mask become static (0), static pixels inside become `label` (pixels of
+// other objects are kept). Returns the number of pixels changed.
+int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels);
+
 // The 90 % rule: a superpixel labelled k keeps k only if at least `min_inside` of its pixels lie
 // inside masks[k]; objects without an entry in `masks` keep their superpixels. Returns the
 // number of superpixels sent back to static.
