@@ -30,6 +30,8 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("label_knn", &label_knn);
   r.readBool("projected_mask_rule", &projected_mask_rule);
   r.readDouble("projected_mask_min_inside", &projected_mask_min_inside);
+  r.readBool("projected_mask_fill", &projected_mask_fill);
+  r.readDouble("projected_mask_fill_depth_m", &projected_mask_fill_depth_m);
   r.readInt("projected_mask_min_points", &projected_mask_min_points);
   r.readInt("projected_mask_splat", &projected_mask_splat);
   r.readInt("projected_mask_close", &projected_mask_close);
@@ -88,6 +90,8 @@ Status DenseParams::check() const {
   need(fuse_stride >= 1 && fuse_stride <= 16, "Dense.fuse_stride must be in [1, 16]");
   need(pos(fuse_max_depth), "Dense.fuse_max_depth must be > 0");
   need(label_border >= 0 && label_border <= 50, "Dense.label_border must be in [0, 50]");
+  need(std::isfinite(projected_mask_fill_depth_m) && projected_mask_fill_depth_m >= 0,
+       "Dense.projected_mask_fill_depth_m must be >= 0");
   need(warp_max_age >= 1 && warp_max_age <= 100, "Dense.warp_max_age must be in [1, 100]");
   need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");

@@ -138,6 +138,48 @@ int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels) {
   return changed;
 }
 
+int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
+                           double depth_tol, std::vector<int>* labels) {
+  const int M = sp.size();
+  if (static_cast<int>(labels->size()) != M || masks.empty()) return 0;
+  // depth range of each object's superpixels
+  std::map<int, std::pair<double, double>> range;
+  for (int s = 0; s < M; ++s) {
+    const int l = (*labels)[s];
+    if (l <= 0 || !masks.count(l) || sp.sp[s].inv_depth <= 0) continue;
+    const double z = 1.0 / sp.sp[s].inv_depth;
+    auto [it, fresh] = range.emplace(l, std::make_pair(z, z));
+    if (!fresh) it->second = {std::min(it->second.first, z), std::max(it->second.second, z)};
+  }
+  if (range.empty()) return 0;
+  // pixels of each static superpixel inside each object's mask
+  std::vector<int> total(M, 0);
+  std::map<int, std::vector<int>> inside;
+  for (const auto& [k, r] : range) inside[k].assign(M, 0);
+  for (int y = 0; y < sp.labels.rows; ++y) {
+    const int* lp = sp.labels.ptr<int>(y);
+    for (int x = 0; x < sp.labels.cols; ++x) {
+      const int s = lp[x];
+      if ((*labels)[s] != 0) continue;
+      ++total[s];
+      for (auto& [k, in] : inside)
+        if (masks.at(k).ptr<std::uint8_t>(y)[x]) ++in[s];
+    }
+  }
+  int added = 0;
+  for (int s = 0; s < M; ++s) {
+    if ((*labels)[s] != 0 || total[s] == 0 || sp.sp[s].inv_depth <= 0) continue;
+    const double z = 1.0 / sp.sp[s].inv_depth;
+    for (const auto& [k, r] : range) {
+      if (inside[k][s] < min_inside * total[s] || z < r.first - depth_tol || z > r.second + depth_tol) continue;
+      (*labels)[s] = k;
+      ++added;
+      break;
+    }
+  }
+  return added;
+}
+
 int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
                            std::vector<int>* labels) {
   const int M = sp.size();
@@ -195,6 +237,9 @@ Result<FrameLabeler::Output> FrameLabeler::label(const cv::Mat& bgr, const cv::M
   if (params_.projected_mask_rule)
     out.rule_reverted =
         applyProjectedMaskRule(out.superpixels, masks, params_.projected_mask_min_inside, &out.sp_labels);
+  if (params_.projected_mask_rule && params_.projected_mask_fill)
+    out.rule_filled = fillFromProjectedMasks(out.superpixels, masks, params_.projected_mask_min_inside,
+                                             params_.projected_mask_fill_depth_m, &out.sp_labels);
   out.labels = labelImage(out.superpixels, out.sp_labels);
   const auto t2 = Clock::now();
   out.slic_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -108,6 +108,23 @@ TEST(Labels, ProjectModelMaskCoversTheModel) {
 }
 
 }  // namespace
+TEST(Labels, FillGivesStaticSuperpixelsInsideTheMaskAtTheObjectsDepth) {
+  Superpixels sp = strip(5);
+  const float z[5] = {2.0f, 2.05f, 5.0f, 2.02f, 0.f};  // sp 4 without depth
+  for (int k = 0; k < 5; ++k) sp.sp[k].inv_depth = z[k] > 0 ? 1.f / z[k] : 0.f;
+  std::vector<int> labels = {1, 0, 0, 0, 0};
+  cv::Mat m(10, 50, CV_8U, cv::Scalar(0));
+  m(cv::Rect(0, 0, 30, 10)).setTo(255);   // sp 0-2 inside the object's projected model
+  m(cv::Rect(30, 0, 10, 5)).setTo(255);   // sp 3 only half inside
+  m(cv::Rect(40, 0, 10, 10)).setTo(255);  // sp 4 inside but without depth
+  std::vector<int> a = labels;
+  EXPECT_EQ(fillFromProjectedMasks(sp, {{1, m}}, 0.9, 0.1, &a), 1);
+  EXPECT_EQ(a, (std::vector<int>{1, 1, 0, 0, 0}));  // sp 2 is the background behind (5 m)
+  std::vector<int> b = labels;
+  EXPECT_EQ(fillFromProjectedMasks(sp, {{1, m}}, 0.9, 0.01, &b), 0) << "depth outside the tolerance";
+  EXPECT_EQ(fillFromProjectedMasks(sp, {}, 0.9, 0.1, &b), 0);
+}
+
 TEST(Labels, KeyframeObjectPixelsFollowTheObjectsMotion) {
   StereoRig rig;
   rig.width = 200;

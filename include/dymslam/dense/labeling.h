@@ -58,6 +58,12 @@ int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels);
 int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
                            std::vector<int>* labels);
 
+// The rule's counterpart: a static superpixel with depth that lies at least `min_inside`
+// inside masks[k] and whose depth is within `depth_tol` m of the depth range of object k's
+// superpixels becomes k (parts of the object without features). Returns the number added.
+int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
+                           double depth_tol, std::vector<int>* labels);
+
 // Per-pixel label image (CV_32S) from superpixel labels.
 cv::Mat labelImage(const Superpixels& sp, const std::vector<int>& sp_labels);
 
@@ -71,6 +77,7 @@ class FrameLabeler {
     std::vector<int> sp_labels;
     cv::Mat labels;           // CV_32S per pixel
     int rule_reverted = 0;    // superpixels sent back to static by the projected-mask rule
+    int rule_filled = 0;      // static superpixels given to an object by fillFromProjectedMasks
     double slic_ms = 0, label_ms = 0;
   };
 
