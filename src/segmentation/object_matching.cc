@@ -33,6 +33,32 @@ Eigen::Vector3d featureCentroid(const TrackedFrame& frame, const std::vector<int
 
 namespace {
 
+// The two smallest distances seen and the argument of the smallest.
+struct BestTwo {
+  int best = INT_MAX, second = INT_MAX;
+  long arg = -1;
+  void add(int d, long a) {
+    if (d < best) {
+      second = best;
+      best = d;
+      arg = a;
+    } else if (d < second) {
+      second = d;
+    }
+  }
+  bool passes(int max_hamming, double ratio) const {
+    return arg >= 0 && best <= max_hamming && (second == INT_MAX || best < ratio * second);
+  }
+};
+
+// The stored point (with a descriptor) nearest to `desc` in Hamming distance.
+BestTwo nearestStoredPoint(const ObjectPoints& points, const std::uint8_t* desc) {
+  BestTwo b;
+  for (const auto& [key, p] : points)
+    if (p.has_desc) b.add(hamming256(p.desc.data(), desc), key);
+  return b;
+}
+
 bool hasDescriptors(const TrackedFrame& frame) {
   return frame.descriptors.rows == static_cast<int>(frame.features.size()) && frame.descriptors.cols == 32 &&
          frame.descriptors.type() == CV_8U;
@@ -66,7 +92,7 @@ std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, cons
     const double u = rig.fx * pc.x() / pc.z() + rig.cx, v = rig.fy * pc.y() / pc.z() + rig.cy;
     if (u < 0 || v < 0 || u >= rig.width || v >= rig.height) continue;
     const int gx = static_cast<int>(u / cell), gy = static_cast<int>(v / cell);
-    int best = INT_MAX, second = INT_MAX, best_i = -1;
+    BestTwo b;
     for (int y = std::max(0, gy - 1); y <= std::min(gh - 1, gy + 1); ++y)
       for (int x = std::max(0, gx - 1); x <= std::min(gw - 1, gx + 1); ++x)
         for (int i : grid[y * gw + x]) {
@@ -74,16 +100,10 @@ std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, cons
           const double du = f.kp.pt.x - u, dv = f.kp.pt.y - v;
           if (du * du + dv * dv > radius_px * radius_px) continue;
           if (std::abs(f.depth - pc.z()) > 0.1 + 0.1 * pc.z()) continue;
-          const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
-          if (d < best) {
-            second = best;
-            best = d;
-            best_i = i;
-          } else if (d < second) {
-            second = d;
-          }
+          b.add(hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i)), i);
         }
-    if (best_i < 0 || best > max_hamming || (second != INT_MAX && best >= ratio * second)) continue;
+    if (!b.passes(max_hamming, ratio)) continue;
+    const int best_i = static_cast<int>(b.arg), best = b.best;
     if (taken_by[best_i] >= 0) {  // one point per feature: the closer descriptor wins
       if (taken_dist[taken_by[best_i]] <= best) continue;
       out[taken_by[best_i]].key = key;
@@ -107,20 +127,9 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   for (int i : features) {
     const Feature& f = frame.features[i];
     if (!f.hasDepth() || f.u_right < 0) continue;
-    int best = INT_MAX, second = INT_MAX;
-    long best_key = -1;
-    for (const auto& [key, p] : points) {
-      if (!p.has_desc) continue;
-      const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
-      if (d < best) {
-        second = best;
-        best = d;
-        best_key = key;
-      } else if (d < second) {
-        second = d;
-      }
-    }
-    if (best_key < 0 || best > max_hamming || (second != INT_MAX && best >= ratio * second)) continue;
+    const BestTwo b = nearestStoredPoint(points, frame.descriptors.ptr<std::uint8_t>(i));
+    if (!b.passes(max_hamming, ratio)) continue;
+    const long best_key = b.arg;
     m.push_back({i, best_key});
     src.push_back(points.at(best_key).p_obj);
     dst.push_back(f.p_cur);
@@ -168,20 +177,7 @@ double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, co
       std::none_of(points.begin(), points.end(), [](const auto& kp) { return kp.second.has_desc; }))
     return -1;
   int good = 0;
-  for (int i : features) {
-    int best = INT_MAX, second = INT_MAX;
-    for (const auto& [key, p] : points) {
-      if (!p.has_desc) continue;
-      const int d = hamming256(p.desc.data(), frame.descriptors.ptr<std::uint8_t>(i));
-      if (d < best) {
-        second = best;
-        best = d;
-      } else if (d < second) {
-        second = d;
-      }
-    }
-    good += best <= max_hamming && (second == INT_MAX || best < ratio * second);
-  }
+  for (int i : features) good += nearestStoredPoint(points, frame.descriptors.ptr<std::uint8_t>(i)).passes(max_hamming, ratio);
   return static_cast<double>(good) / features.size();
 }
 

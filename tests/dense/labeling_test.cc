@@ -23,6 +23,18 @@ Superpixels strip(int n) {
   return sp;
 }
 
+// A 200 x 100 px camera, f = 100 px, baseline 0.1 m.
+StereoRig smallRig() {
+  StereoRig rig;
+  rig.width = 200;
+  rig.height = 100;
+  rig.fx = rig.fy = 100;
+  rig.cx = 99.5;
+  rig.cy = 49.5;
+  rig.baseline = 0.1;
+  return rig;
+}
+
 TEST(Labels, MajorityVoteInsideSuperpixels) {
   Superpixels sp = strip(3);
   std::vector<LabelledPoint> pts = {
@@ -82,13 +94,7 @@ TEST(Labels, ProjectedMaskRuleKeepsOnlyMostlyInsideSuperpixels) {
 }
 
 TEST(Labels, ProjectModelMaskCoversTheModel) {
-  StereoRig rig;
-  rig.width = 200;
-  rig.height = 100;
-  rig.fx = rig.fy = 100;
-  rig.cx = 99.5;
-  rig.cy = 49.5;
-  rig.baseline = 0.1;
+  const StereoRig rig = smallRig();
   // A 0.4 x 0.4 m square of points every 1 cm, 2 m in front of the camera, in an object frame
   // shifted by (0.5, 0, 2).
   std::vector<Eigen::Vector3f> pts;
@@ -126,13 +132,7 @@ TEST(Labels, FillGivesStaticSuperpixelsInsideTheMaskAtTheObjectsDepth) {
 }
 
 TEST(Labels, KeyframeObjectPixelsFollowTheObjectsMotion) {
-  StereoRig rig;
-  rig.width = 200;
-  rig.height = 100;
-  rig.fx = rig.fy = 100;
-  rig.cx = 99.5;
-  rig.cy = 49.5;
-  rig.baseline = 0.1;
+  const StereoRig rig = smallRig();
   // Keyframe: object 3 covers the 20 x 20 px square u 90..109, v 40..59 at 2 m; a pixel of
   // it without depth is left out; object 5 elsewhere.
   cv::Mat labels(100, 200, CV_32S, cv::Scalar(0)), depth(100, 200, CV_32F, cv::Scalar(2.f));
