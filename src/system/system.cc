@@ -1,6 +1,7 @@
 #include "dymslam/system/system.h"
 
 #include <atomic>
+#include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -18,7 +19,13 @@
 namespace dymslam {
 
 namespace {
-using KeyframeMsg = std::shared_ptr<const TrackedFrame>;
+// A keyframe for local mapping: the labelled frame and (when segmentation runs) the objects
+// seen in it, whose keyframes go to their own maps in the Atlas.
+struct KeyframeJob {
+  std::shared_ptr<const TrackedFrame> frame;
+  std::shared_ptr<const ObjectFrameResult> objects;
+};
+using KeyframeMsg = std::shared_ptr<const KeyframeJob>;
 using MapUpdateMsg = std::shared_ptr<const MapUpdate>;
 using LabelsMsg = std::shared_ptr<const std::map<long, int>>;
 template <class T>
@@ -74,7 +81,7 @@ struct System::Impl {
           return std::nullopt;
         last_mapped = static_cast<long long>(m.index);
         new_keyframe.store(true, std::memory_order_release);  // cuts a running BA short
-        return m.frame;
+        return std::make_shared<const KeyframeJob>(KeyframeJob{m.frame, m.objects});
       };
       if (last)
         last->addOutput<KeyframeMsg>(keyframes, to_keyframe);
@@ -152,21 +159,42 @@ struct System::Impl {
     return std::move(m);
   }
 
-  std::optional<MapUpdateMsg> mapKeyframe(KeyframeMsg&& kf) {
+  std::optional<MapUpdateMsg> mapKeyframe(KeyframeMsg&& job) {
     // In sequential mode nothing runs during the solve, so the flag only matters threaded.
     new_keyframe.store(false, std::memory_order_release);
+    const TrackedFrame& kf = *job->frame;
     // Tracking started a new map after a loss: the Atlas gets a new map for it.
-    if (kf->map_index != current_map_index) {
+    if (kf.map_index != current_map_index) {
       current_map = atlas.createMap();
-      current_map_index = kf->map_index;
+      current_map_index = kf.map_index;
     }
-    Result<MapUpdate> u = mapper.insertKeyframe(*kf, current_map, options.sequential ? nullptr : &new_keyframe);
+    const std::atomic<bool>* abort = options.sequential ? nullptr : &new_keyframe;
+    Result<MapUpdate> u = mapper.insertKeyframe(kf, current_map, abort);
     if (!u) {
-      LOG_WARN << "local mapping: keyframe " << kf->index << " rejected: " << u.message();
+      LOG_WARN << "local mapping: keyframe " << kf.index << " rejected: " << u.message();
       return std::nullopt;
     }
     keyframes_mapped.fetch_add(1, std::memory_order_relaxed);
+    if (job->objects) mapObjects(kf, *job->objects, abort);
     return std::make_shared<const MapUpdate>(std::move(u.value()));
+  }
+
+  // Each object seen in the keyframe gets it in its own Atlas map (label = its id), in the
+  // object's frame: the keyframe pose is T_object_camera, its points are the features
+  // labelled with the object; the mapper's local BA then runs on that map's window.
+  void mapObjects(const TrackedFrame& kf, const ObjectFrameResult& objects, const std::atomic<bool>* abort) {
+    for (const ObjectObservation& o : objects.objects) {
+      auto [it, fresh] = object_maps.emplace(o.id, MapId());
+      if (fresh) it->second = atlas.createMap(o.id);
+      TrackedFrame in_object = kf;
+      in_object.T_world_camera = o.T_camera_object.inverse();
+      Result<MapUpdate> u = mapper.insertKeyframe(in_object, it->second, abort);
+      if (!u) {
+        LOG_WARN << "local mapping: keyframe " << kf.index << " of object " << o.id << " rejected: " << u.message();
+        continue;
+      }
+      object_keyframes_mapped.fetch_add(1, std::memory_order_relaxed);
+    }
   }
 
   std::optional<int> write(FrameMsg&& m) {
@@ -237,10 +265,12 @@ struct System::Impl {
   std::atomic<bool> new_keyframe{false};
   long long last_mapped = -1;  // frame index of the last keyframe sent to mapping
   MapId current_map = Atlas::kWorldMap;  // local-mapping thread
+  std::map<int, MapId> object_maps;      // object id -> its Atlas map (local-mapping thread)
   int current_map_index = 0;
   std::set<int> object_ids;    // output thread
   bool started = false, finished = false, was_lost = false, maps_saved = false;
-  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0}, maps{1};
+  std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0}, maps{1},
+      object_keyframes_mapped{0};
 };
 
 System::System(const StereoRig& rig, SystemParams params, SystemOptions options, RunWriter* writer,
@@ -304,5 +334,6 @@ RunSummary System::summary() const {
 std::uint64_t System::framesWritten() const { return impl_->written.load(); }
 std::uint64_t System::keyframesMapped() const { return impl_->keyframes_mapped.load(); }
 std::uint64_t System::objectsFound() const { return impl_->n_objects.load(); }
+std::uint64_t System::objectKeyframesMapped() const { return impl_->object_keyframes_mapped.load(); }
 
 }  // namespace dymslam

@@ -23,6 +23,7 @@ struct RunResult {
   std::string tum, kitti;
   RunSummary summary;
   std::uint64_t keyframes_mapped = 0;
+  std::uint64_t object_keyframes_mapped = 0;
 };
 
 RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
@@ -59,6 +60,7 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
     EXPECT_TRUE(system.finish());
     r.summary = system.summary();
     r.keyframes_mapped = system.keyframesMapped();
+    r.object_keyframes_mapped = system.objectKeyframesMapped();
   }
   writer->reset();
   r.tum = readFile(out + "/camera_tum.txt").value();
@@ -81,6 +83,9 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   // Local mapping ran (keyframes at least System.mapping_min_frames = 5 frames apart).
   EXPECT_GE(a.keyframes_mapped, 3u);
   EXPECT_LE(a.keyframes_mapped, 5u);
+  // the platform ahead is found from frame 7: its keyframes go to its own map too
+  EXPECT_GE(a.object_keyframes_mapped, 1u);
+  EXPECT_LE(a.object_keyframes_mapped, a.keyframes_mapped);
   auto poses = parseKittiPoses(a.kitti, "kitti");
   ASSERT_TRUE(poses.ok());
   EXPECT_EQ(poses->size(), 25u);

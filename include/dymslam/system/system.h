@@ -97,6 +97,8 @@ class System {
   std::uint64_t framesWritten() const;
   std::uint64_t keyframesMapped() const;
   std::uint64_t objectsFound() const;
+  // Keyframes added to the objects' own Atlas maps (one per object seen in a mapped keyframe).
+  std::uint64_t objectKeyframesMapped() const;
 
  private:
   struct Impl;
