@@ -55,7 +55,7 @@ std::string captureJson(const CaptureStats& c, const V4l2Camera& cam, const std:
   j["error_frames"] = c.error_frames;
   j["record_dropped"] = record_dropped;
   j["end"] = end_reason;
-  for (const char* stage : {"latency.capture_to_feed", "latency.capture_to_pose"}) {
+  for (const char* stage : {"latency.capture_to_feed", "latency.capture_to_camera_pose", "latency.capture_to_pose"}) {
     const StageStats s = profiler.stats(stage);
     j[stage] = {{"count", s.count}, {"median_ms", s.median_ms}, {"p95_ms", s.p95_ms}, {"max_ms", s.max_ms}};
   }
@@ -178,6 +178,9 @@ int main(int argc, char** argv) {
   opts.on_pose = [&profiler](std::uint64_t, double ts, bool estimated) {
     if (estimated) profiler.record("latency.capture_to_pose", (monotonicSeconds() - ts) * 1e3);
   };
+  opts.on_camera_pose = [&profiler](std::uint64_t, double ts, bool estimated) {
+    if (estimated) profiler.record("latency.capture_to_camera_pose", (monotonicSeconds() - ts) * 1e3);
+  };
   System system(rig, *params, opts, writer->get(), &profiler);
   if (Status st = system.start(); !st) {
     LOG_ERROR << st.message();
@@ -298,7 +301,11 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(summary.frames_processed),
                static_cast<unsigned long long>(counts.frames_dropped),
                static_cast<unsigned long long>(summary.frames_lost));
-  std::fprintf(stderr, "capture-to-pose latency: median %.1f ms, p95 %.1f ms (%zu poses); %.2f s, %.1f frames/s\n",
+  const StageStats cam_lat = profiler.stats("latency.capture_to_camera_pose");
+  std::fprintf(stderr, "capture-to-camera-pose latency (tracking): median %.1f ms, p95 %.1f ms (%zu poses)\n",
+               cam_lat.median_ms, cam_lat.p95_ms, cam_lat.count);
+  std::fprintf(stderr, "capture-to-pose latency (written with the objects): median %.1f ms, p95 %.1f ms (%zu poses); "
+               "%.2f s, %.1f frames/s\n",
                lat.median_ms, lat.p95_ms, lat.count, summary.wall_s,
                summary.wall_s > 0 ? summary.frames_processed / summary.wall_s : 0.0);
   if (recorder)

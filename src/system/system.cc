@@ -134,6 +134,8 @@ struct System::Impl {
     }
     if (!in.skipped) {
       out.frame = std::make_shared<const TrackedFrame>(tracker.track(in.frame));
+      if (options.on_camera_pose)
+        options.on_camera_pose(out.index, out.timestamp, out.frame->state != TrackingState::kLost);
       out.left = in.frame.left;
       out.right = in.frame.right;
     }

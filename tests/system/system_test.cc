@@ -2,6 +2,8 @@
 // are identical, threaded runs match them, skipped frames and stops are handled.
 #include "dymslam/system/system.h"
 
+#include <atomic>
+
 #include <gtest/gtest.h>
 
 #include "common/temp_dir.h"
@@ -24,6 +26,7 @@ struct RunResult {
   RunSummary summary;
   std::uint64_t keyframes_mapped = 0;
   std::uint64_t object_keyframes_mapped = 0;
+  std::uint64_t camera_pose_calls = 0, pose_calls = 0;
 };
 
 RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
@@ -37,6 +40,9 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
   SystemOptions opts;
   opts.sequential = sequential;
   RunResult r;
+  std::atomic<std::uint64_t> camera_calls{0}, calls{0};
+  opts.on_camera_pose = [&camera_calls](std::uint64_t, double, bool) { camera_calls.fetch_add(1); };
+  opts.on_pose = [&calls](std::uint64_t, double, bool) { calls.fetch_add(1); };
   {
     System system((*seq)->rig(), SystemParams{}, opts, writer->get(), &profiler);
     EXPECT_TRUE(system.start());
@@ -61,6 +67,8 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
     r.summary = system.summary();
     r.keyframes_mapped = system.keyframesMapped();
     r.object_keyframes_mapped = system.objectKeyframesMapped();
+    r.camera_pose_calls = camera_calls.load();
+    r.pose_calls = calls.load();
   }
   writer->reset();
   r.tum = readFile(out + "/camera_tum.txt").value();
@@ -83,6 +91,9 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   // Local mapping ran (keyframes at least System.mapping_min_frames = 5 frames apart).
   EXPECT_GE(a.keyframes_mapped, 3u);
   EXPECT_LE(a.keyframes_mapped, 5u);
+  // every frame's camera pose is reported by tracking, then again by the output stage
+  EXPECT_EQ(a.camera_pose_calls, 25u);
+  EXPECT_EQ(a.pose_calls, 25u);
   // the platform ahead is found from frame 7: its keyframes go to its own map too
   EXPECT_GE(a.object_keyframes_mapped, 1u);
   EXPECT_LE(a.object_keyframes_mapped, a.keyframes_mapped);

@@ -66,6 +66,10 @@ struct SystemOptions {
   // Called in the output stage right after a frame's camera pose is written (live
   // latency measurement); may be empty.
   std::function<void(std::uint64_t index, double timestamp, bool estimated)> on_pose;
+  // Called in the tracking stage as soon as a frame's camera pose is estimated, before
+  // segmentation, mapping and output (on the tracking thread when threaded); for a robot's
+  // control loop and the live latency of the camera pose. May be empty.
+  std::function<void(std::uint64_t index, double timestamp, bool estimated)> on_camera_pose;
 };
 
 // One input item: a frame, or the index/time of an input frame that could not be read.
