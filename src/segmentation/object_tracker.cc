@@ -251,7 +251,14 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     obj.initialised = true;
     feats = std::move(kept);
     if (consecutive && params_.grow_radius_px > 0) growFeatures(frame, rig, obj, claimed, out.feature_labels, &feats);
-    gateDepth(frame, &feats);
+    {
+      const std::vector<int> before = feats;
+      gateDepth(frame, &feats);
+      std::vector<char> stays(nf, 0);
+      for (int i : feats) stays[i] = 1;
+      for (int i : before)  // cluster features the gate removed do not keep the label
+        if (!stays[i] && out.feature_labels[i] == obj.id) out.feature_labels[i] = -1;
+    }
     for (int i : feats) claimed[i] = 1;
     std::sort(feats.begin(), feats.end());
     for (int i : feats) out.feature_labels[i] = obj.id;
