@@ -15,7 +15,7 @@ void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to) 
 }
 
 ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
-                                 int max_iterations, double time_budget_ms) {
+                                 int max_iterations, double time_budget_ms, double max_shift_m, double max_turn_rad) {
   ObjectBaStats st;
   if (window->size() < 3) return st;
   MapSnapshot snap;
@@ -65,6 +65,17 @@ ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFr
   st.points = r.points_optimised;
   st.outliers = r.outliers_removed;
   st.time_ms = r.time_ms;
+  const std::int64_t newest = static_cast<std::int64_t>(window->size()) - 1;
+  for (const auto& [id, T] : commit.poses) {
+    if (id.value != newest) continue;
+    const SE3 before = window->back().T_object_camera.inverse(), after = T.inverse();
+    const double shift = (after.translation() - before.translation()).norm();
+    const double turn = Eigen::AngleAxisd(after.linear() * before.linear().transpose()).angle();
+    if (!after.matrix().allFinite() || after.translation().z() <= 0 || shift > max_shift_m || turn > max_turn_rad) {
+      st.rejected = true;
+      return st;
+    }
+  }
   for (const auto& [id, T] : commit.poses) (*window)[static_cast<std::size_t>(id.value)].T_object_camera = T;
   for (const auto& [id, p] : commit.points) (*points)[key_of.at(id.value)].p_obj = p;
   for (const auto& [kf, p] : commit.erase_observations) {

@@ -108,20 +108,12 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   const auto wf_obs = wf.obs;
   obj->window.push_back(std::move(wf));
   while (static_cast<int>(obj->window.size()) > params_.object_ba_window) obj->window.pop_front();
-  const std::deque<ObjectWindowFrame> window_before = obj->window;
-  const ObjectPoints points_before = obj->points;
-  // no time budget: the result must not depend on the machine load (runs are deterministic)
-  const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 0.0);
-  if (!st.ran) return {};
-  const SE3 T_new = obj->window.back().T_object_camera.inverse();
-  const double jump = (T_new.translation() - obj->T_co.translation()).norm();
-  const double turn = Eigen::AngleAxisd(T_new.linear() * obj->T_co.linear().transpose()).angle();
-  if (!T_new.matrix().allFinite() || T_new.translation().z() <= 0 || jump > params_.max_jump_m || turn > 0.35) {
-    obj->window = window_before;  // a diverged solve (too few or bad observations): keep the tracked pose
-    obj->points = points_before;
-    return {};
-  }
-  obj->T_co = T_new;
+  // No time budget: the result must not depend on the machine load (runs are deterministic).
+  // A diverged solve (> max_jump_m or 20 deg for the newest frame) keeps the tracked pose.
+  const ObjectBaStats st =
+      adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 0.0, params_.max_jump_m, 0.35);
+  if (!st.ran || st.rejected) return {};
+  obj->T_co = obj->window.back().T_object_camera.inverse();
   obj->T_wo = frame.T_world_camera * obj->T_co;
   // A point whose newest observation the solve rejected does not move with the object.
   std::vector<long> dropped;

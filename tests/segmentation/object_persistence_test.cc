@@ -177,6 +177,14 @@ TEST(ObjectBa, WindowAdjustmentReducesPoseAndPointErrors) {
     }
     window.push_back(f);
   }
+  {  // a limit no solve can meet: rejected, nothing changed
+    std::deque<ObjectWindowFrame> w = window;
+    ObjectPoints p = pts;
+    const ObjectBaStats r = adjustObjectWindow(rig, &w, &p, 10, 0, 1e-9, 1e-9);
+    EXPECT_TRUE(r.ran && r.rejected);
+    EXPECT_TRUE(w.back().T_object_camera.isApprox(window.back().T_object_camera));
+    EXPECT_EQ(p.at(5).p_obj, pts.at(5).p_obj);
+  }
   const ObjectBaStats st = adjustObjectWindow(rig, &window, &pts, 10, 0);
   ASSERT_TRUE(st.ran);
   EXPECT_EQ(st.frames, 8);

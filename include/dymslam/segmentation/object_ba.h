@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -25,15 +26,20 @@ struct ObjectWindowFrame {
 
 struct ObjectBaStats {
   bool ran = false;
+  bool rejected = false;  // the solve moved the newest frame too far (diverged): nothing applied
   int frames = 0, points = 0, observations = 0, outliers = 0;
   double time_ms = 0;
 };
 
 // Refines window->T_object_camera (all but the oldest frame) and the observed points of
 // `points` in place; at least 3 frames are needed. Outlier observations are dropped from
-// the window.
+// the window. A solve that puts the newest frame's object pose (T_camera_object) more than
+// max_shift_m or max_turn_rad from where it was, behind the camera or not finite, is a
+// diverged one and changes nothing (ObjectBaStats::rejected).
 ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
-                                 int max_iterations, double time_budget_ms);
+                                 int max_iterations, double time_budget_ms,
+                                 double max_shift_m = std::numeric_limits<double>::infinity(),
+                                 double max_turn_rad = std::numeric_limits<double>::infinity());
 
 // Renames a stored point's key in the window's observations.
 void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to);

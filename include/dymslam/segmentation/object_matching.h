@@ -39,8 +39,8 @@ Eigen::Vector3d featureCentroid(const TrackedFrame& frame, const std::vector<int
 
 // Stored points seen within `max_age` frames, projected with T_camera_object, each
 // matched to the best unclaimed stereo feature within `radius_px` (Hamming <= max_hamming,
-// best < ratio * second best, depth within 0.1 m + 10 % of the prediction). Points whose
-// key is in `skip_keys` (already matched by track id) are left out; one feature per point.
+// best < ratio * second best, depth within 0.1 m + 10 % of the prediction); one feature per
+// point. The caller passes only the points still to be found (not those matched by track id).
 std::vector<ObjectPointMatch> matchByProjection(const ObjectPoints& points, const SE3& T_camera_object,
                                                 const TrackedFrame& frame, const StereoRig& rig,
                                                 const std::vector<char>& claimed, double radius_px, int max_hamming,
