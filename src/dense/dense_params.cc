@@ -30,6 +30,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("label_knn", &label_knn);
   r.readBool("projected_mask_rule", &projected_mask_rule);
   r.readDouble("projected_mask_min_inside", &projected_mask_min_inside);
+  r.readInt("projected_mask_keep_votes", &projected_mask_keep_votes);
   r.readBool("projected_mask_fill", &projected_mask_fill);
   r.readDouble("projected_mask_fill_depth_m", &projected_mask_fill_depth_m);
   r.readInt("projected_mask_min_points", &projected_mask_min_points);
@@ -80,6 +81,7 @@ Status DenseParams::check() const {
   need(label_knn >= 1 && label_knn <= 50, "Dense.label_knn must be in [1, 50]");
   need(std::isfinite(projected_mask_min_inside) && projected_mask_min_inside >= 0 && projected_mask_min_inside <= 1,
        "Dense.projected_mask_min_inside must be in [0, 1]");
+  need(projected_mask_keep_votes >= 0, "Dense.projected_mask_keep_votes must be >= 0");
   need(projected_mask_min_points >= 0, "Dense.projected_mask_min_points must be >= 0");
   need(projected_mask_splat >= 0 && projected_mask_splat <= 10, "Dense.projected_mask_splat must be in [0, 10]");
   need(projected_mask_close >= 1 && projected_mask_close <= 51 && projected_mask_close % 2 == 1,

@@ -33,7 +33,8 @@ int majority(const std::map<int, int>& votes) {
 
 }  // namespace
 
-std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn) {
+std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn,
+                                      std::vector<int>* own_votes) {
   const int M = sp.size();
   std::vector<std::map<int, int>> votes(M);
   const int W = sp.labels.cols, H = sp.labels.rows;
@@ -45,9 +46,11 @@ std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<L
   }
   std::vector<int> labels(M, 0);
   std::vector<int> voted;
+  if (own_votes) own_votes->assign(M, 0);
   for (int s = 0; s < M; ++s) {
     if (votes[s].empty()) continue;
     labels[s] = majority(votes[s]);
+    if (own_votes) (*own_votes)[s] = votes[s][labels[s]];
     voted.push_back(s);
   }
   if (voted.empty() || knn < 1) return labels;
@@ -181,7 +184,7 @@ int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& 
 }
 
 int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
-                           std::vector<int>* labels) {
+                           std::vector<int>* labels, const std::vector<int>* own_votes, int keep_votes) {
   const int M = sp.size();
   if (static_cast<int>(labels->size()) != M || masks.empty()) return 0;
   std::vector<int> inside(M, 0), total(M, 0);
@@ -189,6 +192,8 @@ int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& 
   for (int s = 0; s < M; ++s) {
     const int l = (*labels)[s];
     if (l <= 0) continue;
+    if (own_votes && keep_votes > 0 && static_cast<int>(own_votes->size()) == M && (*own_votes)[s] >= keep_votes)
+      continue;
     auto it = masks.find(l);
     if (it != masks.end() && it->second.size() == sp.labels.size() && it->second.type() == CV_8U)
       mask_of[s] = &it->second;
@@ -233,10 +238,11 @@ Result<FrameLabeler::Output> FrameLabeler::label(const cv::Mat& bgr, const cv::M
   const auto t1 = Clock::now();
   Output out;
   out.superpixels = std::move(sp.value());
-  out.sp_labels = voteSuperpixelLabels(out.superpixels, points, params_.label_knn);
+  std::vector<int> own_votes;
+  out.sp_labels = voteSuperpixelLabels(out.superpixels, points, params_.label_knn, &own_votes);
   if (params_.projected_mask_rule)
-    out.rule_reverted =
-        applyProjectedMaskRule(out.superpixels, masks, params_.projected_mask_min_inside, &out.sp_labels);
+    out.rule_reverted = applyProjectedMaskRule(out.superpixels, masks, params_.projected_mask_min_inside,
+                                               &out.sp_labels, &own_votes, params_.projected_mask_keep_votes);
   if (params_.projected_mask_rule && params_.projected_mask_fill)
     out.rule_filled = fillFromProjectedMasks(out.superpixels, masks, params_.projected_mask_min_inside,
                                              params_.projected_mask_fill_depth_m, &out.sp_labels);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "dymslam/segmentation/rigid_motion.h"
@@ -122,16 +123,22 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
                       std::uint32_t seed, SE3* T_camera_object, std::vector<ObjectPointMatch>* inliers) {
   inliers->clear();
   if (!hasDescriptors(frame) || points.empty()) return false;
-  std::vector<ObjectPointMatch> m;
-  std::vector<Eigen::Vector3d> src, dst, obs;
+  // One feature per stored point: the one nearest in descriptor space.
+  std::map<long, std::pair<int, int>> by_key;  // key -> (hamming, feature)
   for (int i : features) {
     const Feature& f = frame.features[i];
     if (!f.hasDepth() || f.u_right < 0) continue;
     const BestTwo b = nearestStoredPoint(points, frame.descriptors.ptr<std::uint8_t>(i));
     if (!b.passes(max_hamming, ratio)) continue;
-    const long best_key = b.arg;
-    m.push_back({i, best_key});
-    src.push_back(points.at(best_key).p_obj);
+    auto [it, fresh] = by_key.emplace(b.arg, std::make_pair(b.best, i));
+    if (!fresh && b.best < it->second.first) it->second = {b.best, i};
+  }
+  std::vector<ObjectPointMatch> m;
+  std::vector<Eigen::Vector3d> src, dst, obs;
+  for (const auto& [key, hf] : by_key) {
+    const Feature& f = frame.features[hf.second];
+    m.push_back({hf.second, key});
+    src.push_back(points.at(key).p_obj);
     dst.push_back(f.p_cur);
     obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
   }
@@ -169,6 +176,18 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   }
   *T_camera_object = best_T;
   return true;
+}
+
+bool clusterVelocityAgrees(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object,
+                           const Eigen::Vector3d& ray, double z, std::size_t n, int frames, const StereoRig& rig,
+                           double rel, double abs_m, double sigma_d_px) {
+  const double tol = rel * std::max(v_cluster.norm(), v_object.norm()) + abs_m;
+  const Eigen::Vector3d d = v_cluster - v_object;
+  const double along = d.dot(ray);
+  const double across = (d - along * ray).norm();
+  const double sigma_z = z * z / std::max(1e-9, rig.bf()) * sigma_d_px *
+                         std::sqrt(2.0 / static_cast<double>(std::max<std::size_t>(1, n))) / std::max(1, frames);
+  return across <= tol && std::abs(along) <= tol + 3 * sigma_z;
 }
 
 double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,

@@ -92,7 +92,9 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const MotionCluster& mc = seg.clusters[c];
     if (mc.label == 0 || cluster_obj[c] >= 0 || static_cast<int>(mc.features.size()) < params_.min_object_features)
       continue;
-    const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, mc.features);
+    const Eigen::Vector3d c_cam = featureCentroid(frame, mc.features);
+    const Eigen::Vector3d cw = frame.T_world_camera * c_cam;
+    const Eigen::Vector3d ray = frame.T_world_camera.linear() * c_cam.normalized();
     int found = -1;
     double best_d = std::numeric_limits<double>::infinity();
     // a fragment of an object seen in this frame (the engine split it)
@@ -124,7 +126,9 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       const double gap = static_cast<double>(std::min<std::uint64_t>(frame.index - objects_[k].last_seen, 30));
       const Eigen::Vector3d pred = objects_[k].c_world + objects_[k].v_world * gap;
       const double d = (cw - pred).norm();
-      if (v_c && !velocitiesAgree(*v_c, objects_[k].v_world, 0.5, 0.03)) continue;  // moves otherwise
+      if (v_c && !clusterVelocityAgrees(*v_c, objects_[k].v_world, ray, c_cam.z(), mc.features.size(),
+                                        std::max(1, mc.baseline_frames), rig, 0.5, 0.03))
+        continue;  // moves otherwise
       if (d >= params_.reacquire_radius_m + params_.reacquire_growth_m * gap) continue;
       // Lost for longer than persistence bridges: nearness alone could hand the id to another
       // object moving nearby; enough of the cluster's descriptors must be found in its points.

@@ -188,6 +188,36 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
   }
 }
 
+// Features in the image box of `feats` grown by margin_px, within margin_m of their depth
+// range, that no other object holds (claimed, except `feats` themselves); `feats` first.
+std::vector<int> ObjectTracker::featuresAround(const TrackedFrame& frame, const std::vector<int>& feats,
+                                               const std::vector<char>& claimed, double margin_px, double margin_m) {
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9, z0 = 1e9, z1 = -1e9;
+  std::vector<char> in(frame.features.size(), 0);
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    in[i] = 1;
+    if (!f.hasDepth()) continue;
+    u0 = std::min(u0, static_cast<double>(f.kp.pt.x));
+    u1 = std::max(u1, static_cast<double>(f.kp.pt.x));
+    v0 = std::min(v0, static_cast<double>(f.kp.pt.y));
+    v1 = std::max(v1, static_cast<double>(f.kp.pt.y));
+    z0 = std::min(z0, static_cast<double>(f.depth));
+    z1 = std::max(z1, static_cast<double>(f.depth));
+  }
+  std::vector<int> out = feats;
+  if (u1 < u0) return out;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if (in[i] || claimed[i] || !f.hasDepth()) continue;
+    if (f.kp.pt.x < u0 - margin_px || f.kp.pt.x > u1 + margin_px || f.kp.pt.y < v0 - margin_px ||
+        f.kp.pt.y > v1 + margin_px || f.depth < z0 - margin_m || f.depth > z1 + margin_m)
+      continue;
+    out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
 std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
                                            const SE3& M, const StereoRig& rig, bool consecutive,
                                            const std::vector<char>& claimed) {
@@ -242,8 +272,34 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   }
   if (!refined && !consecutive && !feats.empty()) {  // back in view: recognise it by its descriptors
     SE3 Tr;
-    if (relocaliseObject(obj->points, frame, feats, rig, 50, 0.9, params_.object_fit_px, 10,
-                         params_.seed + static_cast<std::uint32_t>(frame.index), &Tr, &fit_m)) {
+    const std::vector<int> near = featuresAround(frame, feats, claimed, 30, 0.5);
+    if (relocaliseObject(obj->points, frame, near, rig, 50, 0.9, params_.object_fit_px,
+                         params_.relocalise_min_inliers, params_.seed + static_cast<std::uint32_t>(frame.index), &Tr,
+                         &fit_m)) {
+      // more of its points are found by projection from the recognised pose
+      std::vector<char> busy = claimed;
+      for (int i : near) busy[i] = 0;
+      for (const ObjectPointMatch& mm : fit_m) busy[mm.feature] = 1;
+      ObjectPoints rest = obj->points;
+      for (const ObjectPointMatch& mm : fit_m) rest.erase(mm.key);
+      std::vector<ObjectPointMatch> all = fit_m;
+      for (const ObjectPointMatch& pm : matchByProjection(rest, Tr, frame, rig, busy, params_.object_search_radius_px, 40, 0.8, 30))
+        all.push_back(pm);
+      std::vector<Eigen::Vector3d> s2, o2;
+      for (const ObjectPointMatch& mm : all) {
+        const Feature& f = frame.features[mm.feature];
+        s2.push_back(obj->points.at(mm.key).p_obj);
+        o2.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
+      }
+      SE3 T2 = Tr;
+      refineStereoMotion(rig, s2, o2, params_.object_huber_px, 8, &T2);
+      std::vector<ObjectPointMatch> fit2;
+      for (std::size_t k = 0; k < s2.size(); ++k)
+        if (stereoReprojectionError(rig, T2, s2[k], o2[k]) <= params_.object_fit_px) fit2.push_back(all[k]);
+      if (fit2.size() >= fit_m.size()) {
+        Tr = T2;
+        fit_m = std::move(fit2);
+      }
       T = Tr;
       refined = true;
     }
@@ -256,7 +312,7 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   for (const ObjectPointMatch& mm : fit_m) {
     fit.push_back(mm.feature);
     const long tid = frame.features[mm.feature].track_id;
-    if (tid >= 0 && tid != mm.key && !obj->points.count(tid)) {  // the point continues on the new track
+    if (tid >= 0 && tid != mm.key && !obj->points.count(tid) && obj->points.count(mm.key)) {  // the point continues on the new track
       obj->points[tid] = obj->points.at(mm.key);
       obj->points.erase(mm.key);
       renameWindowKey(&obj->window, mm.key, tid);

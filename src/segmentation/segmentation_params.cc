@@ -68,6 +68,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("min_vote_weight", &min_vote_weight);
   r.readInt("min_object_features", &min_object_features);
   r.readInt("confirm_frames", &confirm_frames);
+  r.readInt("relocalise_min_inliers", &relocalise_min_inliers);
   r.readDouble("reacquire_radius_m", &reacquire_radius_m);
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
   r.readDouble("reacquire_min_descriptor_share", &reacquire_min_descriptor_share);
@@ -124,6 +125,7 @@ Status SegmentationParams::check() const {
   need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
   need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");
   need(min_object_features >= 3, "Segmentation.min_object_features must be >= 3");
+  need(relocalise_min_inliers >= 3, "Segmentation.relocalise_min_inliers must be >= 3");
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
   need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
   need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,

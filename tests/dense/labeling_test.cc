@@ -93,6 +93,31 @@ TEST(Labels, ProjectedMaskRuleKeepsOnlyMostlyInsideSuperpixels) {
   EXPECT_EQ(img.at<int>(5, 15), 0);
 }
 
+TEST(Labels, ProjectedMaskRuleSparesSuperpixelsWithEnoughOwnFeatures) {
+  // Object 1's model has not seen superpixel 1 yet (outside its mask): with two of its own
+  // features there, it keeps the label; superpixel 2, labelled 1 by the k-NN vote only
+  // (no features), goes back to static.
+  Superpixels sp = strip(4);
+  cv::Mat m1(10, 40, CV_8U, cv::Scalar(0));
+  m1(cv::Rect(0, 0, 10, 10)).setTo(255);
+  const std::map<int, cv::Mat> masks = {{1, m1}};
+  const std::vector<LabelledPoint> pts = {{cv::Point2f(3, 3), 1}, {cv::Point2f(12, 3), 1}, {cv::Point2f(15, 6), 1},
+                                          {cv::Point2f(35, 5), 0}};
+  std::vector<int> own;
+  std::vector<int> labels = voteSuperpixelLabels(sp, pts, 1, &own);
+  ASSERT_EQ(labels, (std::vector<int>{1, 1, 1, 0}));  // sp 2 by its nearest voted neighbour
+  EXPECT_EQ(own, (std::vector<int>{1, 2, 0, 1}));
+  std::vector<int> a = labels;
+  EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &a, &own, 2), 1);
+  EXPECT_EQ(a, (std::vector<int>{1, 1, 0, 0}));
+  std::vector<int> b = labels;  // without the exemption both outside superpixels go
+  EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &b, &own, 0), 2);
+  EXPECT_EQ(b, (std::vector<int>{1, 0, 0, 0}));
+  std::vector<int> c = labels;  // one feature is not enough at keep_votes = 2
+  const std::vector<int> own1 = {1, 1, 0, 1};
+  EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &c, &own1, 2), 2);
+}
+
 TEST(Labels, ProjectModelMaskCoversTheModel) {
   const StereoRig rig = smallRig();
   // A 0.4 x 0.4 m square of points every 1 cm, 2 m in front of the camera, in an object frame

@@ -117,6 +117,56 @@ TEST(ObjectMatching, RelocaliseRecoversThePoseAmongOutliers) {
   EXPECT_FALSE(relocaliseObject(s.points, s.frame, distractors, test::devRig(), 50, 0.9, 3.0, 10, 3, &T, &inl));
 }
 
+TEST(ObjectMatching, RelocaliseMatchesEachStoredPointOnce) {
+  // Every object feature appears twice (a second detection of the same corner, one pixel
+  // off): the relocalisation must not hand one stored point to two features (the caller
+  // moves each inlier's point onto the feature's track).
+  const SE3 T_co = test::makePose(0.3, Eigen::Vector3d(0.2, 0.0, 3.0));
+  MatchScene s = makeScene(T_co, 12, 0.5, 10, 0.2, 17);
+  const std::size_t n0 = s.frame.features.size();
+  cv::Mat desc = s.frame.descriptors.clone();
+  for (std::size_t i = 0; i < n0; ++i) {
+    if (s.key_of_feature[i] < 0) continue;
+    Feature f = s.frame.features[i];
+    f.kp.pt.x += 1.0f;
+    f.u_right += 1.0f;
+    f.track_id += 1000;
+    s.frame.features.push_back(f);
+    s.key_of_feature.push_back(s.key_of_feature[i]);
+    desc.push_back(s.frame.descriptors.row(static_cast<int>(i)).clone());
+  }
+  s.frame.descriptors = desc;
+  std::vector<int> all(s.frame.features.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  SE3 T;
+  std::vector<ObjectPointMatch> inl;
+  ASSERT_TRUE(relocaliseObject(s.points, s.frame, all, test::devRig(), 50, 0.9, 4.0, 5, 3, &T, &inl));
+  std::set<long> keys;
+  for (const ObjectPointMatch& mm : inl) {
+    EXPECT_TRUE(keys.insert(mm.key).second) << "stored point " << mm.key << " matched twice";
+    EXPECT_EQ(s.key_of_feature[mm.feature], mm.key);
+  }
+  EXPECT_GE(inl.size(), 10u);
+  EXPECT_LT((T.translation() - T_co.translation()).norm(), 0.03);
+}
+
+TEST(ObjectMatching, ClusterVelocityToleratesDepthNoiseAlongTheRayOnly) {
+  const StereoRig rig = test::devRig();  // bf = 42 px m
+  const Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d v_obj(0.07, 0.0, -0.03);
+  // 13 features at 3.4 m, one frame: depth noise of the centroid's velocity ~ 3.2 cm.
+  // 9 cm off along the ray agrees (tolerance 0.5 * 9 cm + 3 cm + 3 sigma), as it does not
+  // without the depth term; the same 9 cm across the ray does not.
+  EXPECT_TRUE(clusterVelocityAgrees(Eigen::Vector3d(0.07, 0.0, 0.06), v_obj, ray, 3.4, 13, 1, rig, 0.5, 0.03));
+  EXPECT_FALSE(clusterVelocityAgrees(Eigen::Vector3d(0.07, 0.0, 0.06), v_obj, ray, 3.4, 13, 1, rig, 0.5, 0.03, 0.0));
+  EXPECT_FALSE(clusterVelocityAgrees(Eigen::Vector3d(0.07, 0.09, -0.03), v_obj, ray, 3.4, 13, 1, rig, 0.5, 0.03));
+  // Near (1 m) and over 6 frames the depth term is small: 9 cm along the ray is too much.
+  EXPECT_FALSE(clusterVelocityAgrees(Eigen::Vector3d(0.07, 0.0, 0.06), v_obj, ray, 1.0, 13, 6, rig, 0.5, 0.03));
+  // A still object and a moving cluster disagree; equal velocities agree.
+  EXPECT_FALSE(clusterVelocityAgrees(Eigen::Vector3d(0.08, 0, 0), Eigen::Vector3d::Zero(), ray, 3.0, 10, 1, rig, 0.5, 0.03));
+  EXPECT_TRUE(clusterVelocityAgrees(v_obj, v_obj, ray, 5.0, 3, 1, rig, 0.5, 0.03));
+}
+
 TEST(ObjectMatching, DescriptorShareTellsTheObjectFromAnother) {
   const SE3 T_co = test::makePose(0.1, Eigen::Vector3d(0.0, 0.1, 3.0));
   MatchScene s = makeScene(T_co, 30, 0.5, 30, 0.3, 13);

@@ -5,6 +5,7 @@
 // segmentation time per call at the N used, and per object the id mapping and the
 // position RMSE after the least-squares constant offset.
 // Usage: segmentation_eval <sequence_dir> [n_frames] [--quiet]
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_GROW_MARGIN")) sp.grow_margin_px = std::atof(k);
   if (const char* k = std::getenv("SEG_FIT")) sp.object_fit_px = std::atof(k);
   if (const char* k = std::getenv("SEG_PERSIST")) sp.persist_min_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_RELOC_MIN")) sp.relocalise_min_inliers = std::atoi(k);
   if (const char* k = std::getenv("SEG_REACQ_GROWTH")) sp.reacquire_growth_m = std::atof(k);
   if (const char* k = std::getenv("SEG_REACQ")) sp.reacquire_radius_m = std::atof(k);
   if (const char* k = std::getenv("SEG_GATE")) sp.depth_gate_m = std::atof(k);
@@ -104,6 +106,7 @@ int main(int argc, char** argv) {
   std::map<int, std::vector<std::pair<SE3, SE3>>> pose_pairs;  // (est id, gt id) below
   std::map<std::pair<int, int>, std::vector<std::pair<SE3, SE3>>> pairs_by;
   int static_called_object = 0;
+  std::map<int, std::array<long, 3>> final_labels;  // gt object -> features labelled (object, static, unknown)
   for (int i = 0; i < n; ++i) {
     StereoFrame f;
     f.index = i;
@@ -242,6 +245,12 @@ int main(int argc, char** argv) {
       if (fo != gt_objects.end() && fo->second.count(best))
         pairs_by[{o.id, best}].push_back({fo->second.at(best), o.T_world_object});
     }
+    for (std::size_t k = 0; k < t.features.size() && k < obj.feature_labels.size(); ++k) {
+      const int g = gtAt(static_cast<int>(k));
+      if (g == 0 || g == 255) continue;
+      const int l = obj.feature_labels[k];
+      ++final_labels[g][l > 0 ? 0 : l == 0 ? 1 : 2];
+    }
     int on_obj = 0, obj_static = 0;  // candidates on GT objects, and of these labelled static
     int drift_on_obj = 0, drift_total = seg.n_drifting;  // drifting candidates on objects / all
     for (std::size_t k = 0; k < t.features.size(); ++k) {
@@ -310,6 +319,8 @@ int main(int argc, char** argv) {
       std::printf("resid K=%d gt%d n=%zu p10 %.2f p50 %.2f p90 %.2f p95 %.2f p99 %.2f\n", K, g, v.size(), q(0.1), q(0.5), q(0.9), q(0.95), q(0.99));
     }
   std::printf("object tracking %.1f ms mean / %.1f ms max per frame\n", n ? sum_obj_ms / n : 0.0, max_obj_ms);
+  for (const auto& [g, c] : final_labels)
+    std::printf("features on gt%d: %ld object-labelled, %ld static, %ld unknown\n", g, c[0], c[1], c[2]);
   std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
   for (const auto& [id, m] : id_votes) {
     std::printf("est object %d:", id);

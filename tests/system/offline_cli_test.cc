@@ -189,11 +189,13 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
   if (!objects.empty()) EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
 }
 
-// Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's driving object (2)
-// (its spinning object is not found yet).
+// Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
+// driving (2) objects.
 TEST(OfflineEndToEnd, DevCorridorAccuracy) {
-  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.8, 0.4}, {2, 0.8, 0.05}});
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.85, 0.2}, {2, 0.85, 0.05}});
 }
-TEST(OfflineEndToEnd, DevTurntableAccuracy) { expectAccuracy("dev_turntable", 0.01, 0.45, {{2, 0.5, 0.15}}); }
+TEST(OfflineEndToEnd, DevTurntableAccuracy) {
+  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.6, 0.2}, {2, 0.85, 0.25}});
+}
 
 }  // namespace

@@ -37,6 +37,7 @@ struct DenseParams {
                                          // (larger k lets the static majority swallow small objects)
   bool projected_mask_rule = true;       // object superpixels must lie inside the projected object model
   double projected_mask_min_inside = 0.9;
+  int projected_mask_keep_votes = 2;     // superpixels with this many own features of the object keep it (0: none)
   bool projected_mask_fill = true;       // ... and static superpixels inside it at the object's depth join it
   double projected_mask_fill_depth_m = 0.08;  // depth tolerance of that fill (m)
   int projected_mask_min_points = 1000;   // smaller models do not apply the rule

@@ -30,8 +30,10 @@ std::vector<LabelledPoint> labelledPoints(const std::vector<Feature>& features);
 // Label of every superpixel: the label with the most points inside it (ties: static if tied,
 // else the smaller id); a superpixel without points takes the majority label of its k nearest
 // voted superpixels under Superpixels::distance (ties: the nearest's label). All static when
-// no point falls into any superpixel.
-std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn);
+// no point falls into any superpixel. `own_votes` (optional): per superpixel, the number of its
+// own points that carry the label it got (0 for the k-NN ones).
+std::vector<int> voteSuperpixelLabels(const Superpixels& sp, const std::vector<LabelledPoint>& points, int knn,
+                                      std::vector<int>* own_votes = nullptr);
 
 // Projects object-frame points into the left image (T_camera_object = T_world_camera^-1 *
 // T_world_object), splats each with a radius of max(min_splat, voxel footprint / 2) px and
@@ -53,10 +55,14 @@ std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, con
 int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels);
 
 // The 90 % rule: a superpixel labelled k keeps k only if at least `min_inside` of its pixels lie
-// inside masks[k]; objects without an entry in `masks` keep their superpixels. Returns the
-// number of superpixels sent back to static.
+// inside masks[k]; objects without an entry in `masks` keep their superpixels. With
+// `own_votes` (from voteSuperpixelLabels), a superpixel holding at least `keep_votes` features
+// labelled k keeps k anyway: the rule is for labels spread by the k-NN vote, and a model that
+// has not yet seen a part of the object (it enters the view, it turns) must not keep that
+// part out of the masks it grows from. Returns the number of superpixels sent back to static.
 int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
-                           std::vector<int>* labels);
+                           std::vector<int>* labels, const std::vector<int>* own_votes = nullptr,
+                           int keep_votes = 0);
 
 // The rule's counterpart: a static superpixel with depth that lies at least `min_inside`
 // inside masks[k] and whose depth is within `depth_tol` m of the depth range of object k's

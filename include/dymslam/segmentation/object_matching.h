@@ -59,6 +59,15 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
 double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,
                        int max_hamming, double ratio);
 
+// Whether a cluster's world velocity (per frame, from its centroid over `frames` frames; its
+// n features at mean depth z) agrees with an object's: |difference| <= rel * the larger speed
+// + abs_m, and along the viewing ray (world unit vector `ray`) also up to three standard
+// deviations of the centroid's stereo depth noise (sigma_d_px of disparity per feature):
+// one-frame velocities of distant clusters are noisy mostly in depth.
+bool clusterVelocityAgrees(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object,
+                           const Eigen::Vector3d& ray, double z, std::size_t n, int frames, const StereoRig& rig,
+                           double rel, double abs_m, double sigma_d_px = 0.3);
+
 // Translation (camera frame) that best lays the given camera-frame points onto the stored
 // points placed with T_camera_object: a grid search over +-search_m in step_m steps of the
 // number of points landing in an occupied voxel (size step_m) of the model, then the mean

@@ -47,6 +47,8 @@ struct SegmentationParams {
   double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
   double reacquire_min_descriptor_share = 0.2;  // after a long loss, this share of the cluster's
                                                 // descriptors must match the object's points (0: off)
+  int relocalise_min_inliers = 5;   // descriptor 3D-3D RANSAC after a gap: inliers needed (the cluster
+                                    // was already re-identified; nearby features are matched too)
   double object_huber_px = 2.0;     // object pose refinement kernel
   double object_fit_px = 4.0;       // a stored point fits the object's pose within this (pixels)
   double max_jump_m = 0.3;          // an object pose this far from the prediction is rejected (+ growth per gap frame)

@@ -11,7 +11,7 @@ namespace dymslam {
 
 struct TrackerParams {
   // --- features (FAST corners bucketed on a grid, upright ORB descriptors) ---
-  int n_features = 1200;       // target number of features per image
+  int n_features = 2000;       // target number of features per image (small objects need the density)
   int grid_cols = 16;          // bucketing grid
   int grid_rows = 9;
   int fast_threshold = 20;     // strong corners; weaker ones fill cells that lack strong ones
