@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_GROW_MARGIN")) sp.grow_margin_px = std::atof(k);
   if (const char* k = std::getenv("SEG_FIT")) sp.object_fit_px = std::atof(k);
   if (const char* k = std::getenv("SEG_PERSIST")) sp.persist_min_features = std::atoi(k);
+  if (const char* k = std::getenv("SEG_SEED")) sp.seed = static_cast<std::uint32_t>(std::atoi(k));
   if (const char* k = std::getenv("SEG_RELOC_MIN")) sp.relocalise_min_inliers = std::atoi(k);
   if (const char* k = std::getenv("SEG_REACQ_GROWTH")) sp.reacquire_growth_m = std::atof(k);
   if (const char* k = std::getenv("SEG_REACQ")) sp.reacquire_radius_m = std::atof(k);

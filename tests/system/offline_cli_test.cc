@@ -186,7 +186,9 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
     EXPECT_LE(pos, b.max_pos_rmse_m) << name << " object " << b.gt_id;
     std::printf("%s object %d: tracked %.3f, position RMSE %.3f m\n", name.c_str(), b.gt_id, tracked, pos);
   }
-  if (!objects.empty()) EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
+  if (!objects.empty()) {
+    EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
+  }
 }
 
 // Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
