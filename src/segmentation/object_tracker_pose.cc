@@ -10,6 +10,28 @@
 #include "dymslam/segmentation/rigid_motion.h"
 
 namespace dymslam {
+namespace {
+
+// Refines T (camera <- object) on the matches of stored points to stereo features (when there
+// are at least min_matches) and returns the matches that fit it within fit_px.
+std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const TrackedFrame& frame,
+                                              const StereoRig& rig, const std::vector<ObjectPointMatch>& m,
+                                              double huber_px, double fit_px, std::size_t min_matches, SE3* T) {
+  if (m.size() < min_matches) return {};
+  std::vector<Eigen::Vector3d> src, obs;
+  for (const ObjectPointMatch& mm : m) {
+    const Feature& f = frame.features[mm.feature];
+    src.push_back(points.at(mm.key).p_obj);
+    obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
+  }
+  refineStereoMotion(rig, src, obs, huber_px, 8, T);
+  std::vector<ObjectPointMatch> fit;
+  for (std::size_t k = 0; k < src.size(); ++k)
+    if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(m[k]);
+  return fit;
+}
+
+}  // namespace
 
 // Features next to the object's (image radius, depth) that are not labelled with another
 // object and whose frame-to-frame 3D-3D motion fits the object's motion at least as well
@@ -252,24 +274,13 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
     const double radius = params_.object_search_radius_px * (consecutive ? 1.0 : 2.5);
     for (const ObjectPointMatch& pm : matchByProjection(rest, T_pred, frame, rig, busy, radius, 40, 0.8, 30)) m.push_back(pm);
   }
-  std::vector<Eigen::Vector3d> src, obs;
-  for (const ObjectPointMatch& mm : m) {
-    const Feature& f = frame.features[mm.feature];
-    src.push_back(obj->points.at(mm.key).p_obj);
-    obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
-  }
   SE3 T = T_pred;
-  bool refined = false;
   std::vector<int> fit;
-  std::vector<ObjectPointMatch> fit_m;
-  if (src.size() >= 6) {
-    refineStereoMotion(rig, src, obs, params_.object_huber_px, 8, &T);
-    for (std::size_t k = 0; k < src.size(); ++k)
-      if (stereoReprojectionError(rig, T, src[k], obs[k]) <= params_.object_fit_px) fit_m.push_back(m[k]);
-    // after a gap (wider search, no track continuity) more support is needed
-    const std::size_t need = consecutive ? 6 : 10;
-    refined = fit_m.size() >= need && fit_m.size() >= 0.4 * src.size();
-  }
+  std::vector<ObjectPointMatch> fit_m =
+      refineOnMatches(obj->points, frame, rig, m, params_.object_huber_px, params_.object_fit_px, 6, &T);
+  // after a gap (wider search, no track continuity) more support is needed
+  const std::size_t need = consecutive ? 6 : 10;
+  bool refined = fit_m.size() >= need && fit_m.size() >= 0.4 * m.size();
   if (!refined && !consecutive && !feats.empty()) {  // back in view: recognise it by its descriptors
     SE3 Tr;
     const std::vector<int> near = featuresAround(frame, feats, claimed, 30, 0.5);
@@ -285,17 +296,9 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
       std::vector<ObjectPointMatch> all = fit_m;
       for (const ObjectPointMatch& pm : matchByProjection(rest, Tr, frame, rig, busy, params_.object_search_radius_px, 40, 0.8, 30))
         all.push_back(pm);
-      std::vector<Eigen::Vector3d> s2, o2;
-      for (const ObjectPointMatch& mm : all) {
-        const Feature& f = frame.features[mm.feature];
-        s2.push_back(obj->points.at(mm.key).p_obj);
-        o2.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
-      }
       SE3 T2 = Tr;
-      refineStereoMotion(rig, s2, o2, params_.object_huber_px, 8, &T2);
-      std::vector<ObjectPointMatch> fit2;
-      for (std::size_t k = 0; k < s2.size(); ++k)
-        if (stereoReprojectionError(rig, T2, s2[k], o2[k]) <= params_.object_fit_px) fit2.push_back(all[k]);
+      std::vector<ObjectPointMatch> fit2 =
+          refineOnMatches(obj->points, frame, rig, all, params_.object_huber_px, params_.object_fit_px, 3, &T2);
       if (fit2.size() >= fit_m.size()) {
         Tr = T2;
         fit_m = std::move(fit2);
