@@ -46,7 +46,10 @@ struct System::Impl {
     const std::size_t cap = options.sequential ? 2 : params.queue_capacity;
     const StopToken token = StopToken::followingSignals();
     input = std::make_shared<Queue<InputFrame>>(cap, options.input_policy, "input");
-    tracked = std::make_shared<Queue<FrameMsg>>(cap, QueuePolicy::kBlock, "tracked");
+    // Live: a short edge into the segmentation (the slowest per-frame stage on small machines),
+    // so frames wait at the camera (where the newest is kept) instead of queueing up latency.
+    const bool live = options.input_policy == QueuePolicy::kKeepNewest;
+    tracked = std::make_shared<Queue<FrameMsg>>(live ? 1 : cap, QueuePolicy::kBlock, "tracked");
     tracking = std::make_unique<PipelineModule<InputFrame, FrameMsg>>(
         "tracking", [this](InputFrame&& in) { return track(std::move(in)); }, input, profiler);
     modules.push_back(tracking.get());
