@@ -31,6 +31,36 @@ std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const 
   return fit;
 }
 
+// Features in the image box of `feats` grown by margin_px, within margin_m of their depth
+// range, that no other object holds (claimed, except `feats` themselves); `feats` first.
+std::vector<int> featuresAround(const TrackedFrame& frame, const std::vector<int>& feats,
+                                const std::vector<char>& claimed, double margin_px, double margin_m) {
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9, z0 = 1e9, z1 = -1e9;
+  std::vector<char> in(frame.features.size(), 0);
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    in[i] = 1;
+    if (!f.hasDepth()) continue;
+    u0 = std::min(u0, static_cast<double>(f.kp.pt.x));
+    u1 = std::max(u1, static_cast<double>(f.kp.pt.x));
+    v0 = std::min(v0, static_cast<double>(f.kp.pt.y));
+    v1 = std::max(v1, static_cast<double>(f.kp.pt.y));
+    z0 = std::min(z0, static_cast<double>(f.depth));
+    z1 = std::max(z1, static_cast<double>(f.depth));
+  }
+  std::vector<int> out = feats;
+  if (u1 < u0) return out;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if (in[i] || claimed[i] || !f.hasDepth()) continue;
+    if (f.kp.pt.x < u0 - margin_px || f.kp.pt.x > u1 + margin_px || f.kp.pt.y < v0 - margin_px ||
+        f.kp.pt.y > v1 + margin_px || f.depth < z0 - margin_m || f.depth > z1 + margin_m)
+      continue;
+    out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
 }  // namespace
 
 // Features next to the object's (image radius, depth) that are not labelled with another
@@ -210,36 +240,6 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
   }
 }
 
-// Features in the image box of `feats` grown by margin_px, within margin_m of their depth
-// range, that no other object holds (claimed, except `feats` themselves); `feats` first.
-std::vector<int> ObjectTracker::featuresAround(const TrackedFrame& frame, const std::vector<int>& feats,
-                                               const std::vector<char>& claimed, double margin_px, double margin_m) {
-  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9, z0 = 1e9, z1 = -1e9;
-  std::vector<char> in(frame.features.size(), 0);
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    in[i] = 1;
-    if (!f.hasDepth()) continue;
-    u0 = std::min(u0, static_cast<double>(f.kp.pt.x));
-    u1 = std::max(u1, static_cast<double>(f.kp.pt.x));
-    v0 = std::min(v0, static_cast<double>(f.kp.pt.y));
-    v1 = std::max(v1, static_cast<double>(f.kp.pt.y));
-    z0 = std::min(z0, static_cast<double>(f.depth));
-    z1 = std::max(z1, static_cast<double>(f.depth));
-  }
-  std::vector<int> out = feats;
-  if (u1 < u0) return out;
-  for (std::size_t i = 0; i < frame.features.size(); ++i) {
-    const Feature& f = frame.features[i];
-    if (in[i] || claimed[i] || !f.hasDepth()) continue;
-    if (f.kp.pt.x < u0 - margin_px || f.kp.pt.x > u1 + margin_px || f.kp.pt.y < v0 - margin_px ||
-        f.kp.pt.y > v1 + margin_px || f.depth < z0 - margin_m || f.depth > z1 + margin_m)
-      continue;
-    out.push_back(static_cast<int>(i));
-  }
-  return out;
-}
-
 std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
                                            const SE3& M, const StereoRig& rig, bool consecutive,
                                            const std::vector<char>& claimed) {
@@ -328,7 +328,8 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
       for (int i : feats)
         if (frame.features[i].hasDepth()) pts.push_back(frame.features[i].p_cur);
       Eigen::Vector3d shift;
-      if (alignToModel(obj->points, T, pts, 1.0, 0.05, &shift) >= std::max<std::size_t>(3, pts.size() / 3)) {
+      if (static_cast<std::size_t>(std::max(0, alignToModel(obj->points, T, pts, 1.0, 0.05, &shift))) >=
+          std::max<std::size_t>(3, pts.size() / 3)) {
         T.translation() -= shift;  // the model moves onto the points: p + shift ~ model => model - shift ~ p
       } else {
         const Eigen::Vector3d c_obj = obj->T_wo.inverse() * obj->c_world;

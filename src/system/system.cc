@@ -319,7 +319,9 @@ void System::stop() {
   if (!impl_->maps_saved) {
     impl_->maps_saved = true;
     Status s = impl_->saveMaps();
-    if (!s) LOG_ERROR << s.message();
+    if (!s) {
+      LOG_ERROR << s.message();
+    }
   }
 }
 

@@ -6,15 +6,18 @@
 
 namespace dymslam::test {
 
-inline StereoRig devRig() {
+// A rectified rig of w x h px, fx = fy = f, principal point at the image centre.
+inline StereoRig centredRig(int w, int h, double f, double baseline) {
   StereoRig r;
-  r.width = 672;
-  r.height = 376;
-  r.fx = r.fy = 350;
-  r.cx = 335.5;
-  r.cy = 187.5;
-  r.baseline = 0.12;
+  r.width = w;
+  r.height = h;
+  r.fx = r.fy = f;
+  r.cx = (w - 1) / 2.0;
+  r.cy = (h - 1) / 2.0;
+  r.baseline = baseline;
   return r;
 }
+
+inline StereoRig devRig() { return centredRig(672, 376, 350, 0.12); }
 
 }  // namespace dymslam::test

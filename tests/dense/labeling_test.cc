@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "common/dev_rig.h"
 #include "dymslam/dense/labeling.h"
 
 namespace dymslam {
@@ -24,16 +25,7 @@ Superpixels strip(int n) {
 }
 
 // A 200 x 100 px camera, f = 100 px, baseline 0.1 m.
-StereoRig smallRig() {
-  StereoRig rig;
-  rig.width = 200;
-  rig.height = 100;
-  rig.fx = rig.fy = 100;
-  rig.cx = 99.5;
-  rig.cy = 49.5;
-  rig.baseline = 0.1;
-  return rig;
-}
+StereoRig smallRig() { return test::centredRig(200, 100, 100, 0.1); }
 
 TEST(Labels, MajorityVoteInsideSuperpixels) {
   Superpixels sp = strip(3);

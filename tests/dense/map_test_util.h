@@ -3,20 +3,12 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/dev_rig.h"
 #include "dymslam/core/stereo_rig.h"
 
 namespace dymslam::test {
 
-inline StereoRig smallRig() {
-  StereoRig rig;
-  rig.width = 160;
-  rig.height = 120;
-  rig.fx = rig.fy = 120;
-  rig.cx = 79.5;
-  rig.cy = 59.5;
-  rig.baseline = 0.12;
-  return rig;
-}
+inline StereoRig smallRig() { return centredRig(160, 120, 120, 0.12); }
 
 inline cv::Mat constDepth(const StereoRig& rig, float z) { return cv::Mat(rig.height, rig.width, CV_32F, cv::Scalar(z)); }
 

@@ -33,18 +33,32 @@ cv::Mat texture(double shift, int w, int h) {
   return out;
 }
 
+// The tracker's features of both images and their stereo matches.
+struct PairMatch {
+  std::vector<cv::KeyPoint> kl, kr;
+  cv::Mat dl, dr;
+  std::vector<float> ur;
+};
+
+PairMatch extractAndMatch(const cv::Mat& left, const cv::Mat& right, const StereoRig& r, const TrackerParams& p,
+                          std::vector<char>* direct = nullptr) {
+  PairMatch m;
+  FeatureExtractor fe(p);
+  fe.extract(left, &m.kl, &m.dl);
+  fe.extract(right, &m.kr, &m.dr);
+  m.ur = matchStereo(left, right, m.kl, m.dl, m.kr, m.dr, r, p, direct);
+  return m;
+}
+
 TEST(StereoMatcher, RecoversKnownSubpixelDisparity) {
   const StereoRig r = rig();
   TrackerParams p;
-  FeatureExtractor fe(p);
   for (double d : {6.0, 9.3, 14.6}) {
     const cv::Mat left = texture(0, r.width, r.height), right = texture(d, r.width, r.height);
-    std::vector<cv::KeyPoint> kl, kr;
-    cv::Mat dl, dr;
-    fe.extract(left, &kl, &dl);
-    fe.extract(right, &kr, &dr);
+    const PairMatch m = extractAndMatch(left, right, r, p);
+    const std::vector<cv::KeyPoint>& kl = m.kl;
+    const std::vector<float>& ur = m.ur;
     ASSERT_GT(kl.size(), 300u);
-    const std::vector<float> ur = matchStereo(left, right, kl, dl, kr, dr, r, p);
     ASSERT_EQ(ur.size(), kl.size());
     std::vector<double> err;
     int gross = 0;
@@ -76,13 +90,10 @@ TEST(StereoMatcher, DepthRangeRejectsTooNearMatches) {
   const StereoRig r = rig();
   TrackerParams p;
   p.min_depth = 42.0 / 8.0;  // disparity at most 8 px
-  FeatureExtractor fe(p);
   const cv::Mat left = texture(0, r.width, r.height), right = texture(12.0, r.width, r.height);
-  std::vector<cv::KeyPoint> kl, kr;
-  cv::Mat dl, dr;
-  fe.extract(left, &kl, &dl);
-  fe.extract(right, &kr, &dr);
-  const std::vector<float> ur = matchStereo(left, right, kl, dl, kr, dr, r, p);
+  const PairMatch m = extractAndMatch(left, right, r, p);
+  const std::vector<cv::KeyPoint>& kl = m.kl;
+  const std::vector<float>& ur = m.ur;
   int near_matches = 0;
   for (std::size_t i = 0; i < ur.size(); ++i)
     if (ur[i] >= 0 && kl[i].pt.x - ur[i] > 10) ++near_matches;
@@ -152,14 +163,11 @@ TEST(StereoMatcher, FeaturesWithoutDescriptorMatchGetTheDirectSearch) {
   const StereoRig r = rig();
   TrackerParams p;
   p.stereo_max_hamming = -1;  // no descriptor match passes: only the direct search remains
-  FeatureExtractor fe(p);
   const cv::Mat left = texture(0, r.width, r.height), right = texture(9.3, r.width, r.height);
-  std::vector<cv::KeyPoint> kl, kr;
-  cv::Mat dl, dr;
-  fe.extract(left, &kl, &dl);
-  fe.extract(right, &kr, &dr);
   std::vector<char> direct;
-  const std::vector<float> ur = matchStereo(left, right, kl, dl, kr, dr, r, p, &direct);
+  const PairMatch m = extractAndMatch(left, right, r, p, &direct);
+  const std::vector<cv::KeyPoint>& kl = m.kl;
+  const std::vector<float>& ur = m.ur;
   int n = 0, good = 0;
   for (std::size_t i = 0; i < kl.size(); ++i) {
     if (ur[i] < 0) continue;
@@ -170,7 +178,7 @@ TEST(StereoMatcher, FeaturesWithoutDescriptorMatchGetTheDirectSearch) {
   EXPECT_GT(n, static_cast<int>(kl.size() / 2));
   EXPECT_GT(good, 0.95 * n);
   p.stereo_search_uniqueness = 0;  // direct search off: nothing
-  const std::vector<float> none = matchStereo(left, right, kl, dl, kr, dr, r, p, &direct);
+  const std::vector<float> none = matchStereo(left, right, kl, m.dl, m.kr, m.dr, r, p, &direct);
   EXPECT_TRUE(std::all_of(none.begin(), none.end(), [](float u) { return u < 0; }));
 }
 

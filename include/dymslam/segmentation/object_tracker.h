@@ -88,8 +88,6 @@ class ObjectTracker {
   std::vector<int> updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
                               const StereoRig& rig, bool consecutive, const std::vector<char>& claimed);
   void gateDepth(const TrackedFrame& frame, std::vector<int>* feats) const;
-  static std::vector<int> featuresAround(const TrackedFrame& frame, const std::vector<int>& feats,
-                                         const std::vector<char>& claimed, double margin_px, double margin_m);
   // Returns the keys of the points dropped as outliers of the solve.
   std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
   SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;
