@@ -115,13 +115,15 @@ TEST(LiveProgram, CtrlCStopsAndSaves) {
   EXPECT_TRUE(exists(out / "run/timing.json"));
 }
 
-// Replays corridor_short through the fake camera (YUYV, 30 fps), records the
-// stream, and compares the live trajectory with the offline run on the same frames.
+// Replays corridor_short through the fake camera (YUYV, 15 fps: the test is about tracking
+// like offline, not about keeping up with 30 fps on a loaded 2-core machine, which the live
+// benchmark measures), records the stream, and compares the live trajectory with the offline
+// run on the same frames.
 TEST(LiveProgram, RecordsAReplayableSequenceAndTracksLikeOffline) {
   TempDir out;
   const std::string seq = capture_test::corridorShort();
   FakeCameraEnv env({{"FAKE_V4L2_SEQUENCE", seq}});
-  auto r = runProgram("dymslam_live", liveArgs(out, {"--fps", "30", "--frames", "40", "--record", out / "rec"}));
+  auto r = runProgram("dymslam_live", liveArgs(out, {"--fps", "15", "--frames", "40", "--record", out / "rec"}));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "capture-to-pose latency")) << r.output;
   const auto capture = nlohmann::json::parse(capture_test::readText(out / "run/capture.json"));
