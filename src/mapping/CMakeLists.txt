@@ -4,6 +4,7 @@ add_library(dymslam_mapping
   local_mapper.cc
   local_mapper_params.cc
   map.cc
+  motion_prior_cost.cc
   reprojection_cost.cc
 )
 target_link_libraries(dymslam_mapping

@@ -9,6 +9,7 @@
 
 #include <ceres/ceres.h>
 
+#include "motion_prior_cost.h"
 #include "reprojection_cost.h"
 
 namespace dymslam {
@@ -66,6 +67,7 @@ Status BaParams::check() const {
   need(std::isfinite(chi2_stereo) && chi2_stereo > 0, "chi2_stereo must be > 0");
   need(std::isfinite(chi2_mono) && chi2_mono > 0, "chi2_mono must be > 0");
   need(std::isfinite(min_depth) && min_depth > 0, "min_depth must be > 0");
+  need(std::isfinite(disparity_weight) && disparity_weight >= 0, "disparity_weight must be >= 0 (0: u_r residual)");
   need(num_threads >= 1 && num_threads <= 64, "num_threads must be in [1, 64]");
   if (e.empty()) return Status::Ok();
   std::string m = "bad bundle adjustment settings: ";
@@ -76,8 +78,8 @@ Status BaParams::check() const {
 LocalBundleAdjuster::LocalBundleAdjuster(const StereoRig& rig, BaParams params)
     : rig_(rig), params_(std::move(params)) {}
 
-BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool>* abort,
-                                    MapCommit* commit) const {
+BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool>* abort, MapCommit* commit,
+                                    const std::vector<MotionPrior>* priors) const {
   const Clock::time_point t0 = Clock::now();
   BaResult r;
   const PinholeStereo cam{rig_.fx, rig_.fy, rig_.cx, rig_.cy, rig_.bf()};
@@ -169,7 +171,8 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
       double* point = points[x.point].data();
       if (x.obs.stereo()) {
         problem.AddResidualBlock(
-            new StereoReprojectionCost(cam, Eigen::Vector3d(x.obs.u_l, x.obs.v, x.obs.u_r), x.obs.sigma),
+            new StereoReprojectionCost(cam, Eigen::Vector3d(x.obs.u_l, x.obs.v, x.obs.u_r), x.obs.sigma,
+                                       params_.disparity_weight),
             robust ? huber_stereo.get() : nullptr, pose, point);
       } else {
         problem.AddResidualBlock(new MonoReprojectionCost(cam, Eigen::Vector2d(x.obs.u_l, x.obs.v), x.obs.sigma),
@@ -184,6 +187,22 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
     }
     if (first) r.observations = n;
     if (n == 0) return false;
+    if (priors) {
+      for (const MotionPrior& mp : *priors) {
+        const auto ia = kf_index.find(mp.a), ib = kf_index.find(mp.b), ic = kf_index.find(mp.c);
+        if (ia == kf_index.end() || ib == kf_index.end() || ic == kf_index.end()) continue;
+        if (!(mp.sigma_rot_rad > 0) || !(mp.sigma_trans_m > 0)) continue;
+        double* blocks[3] = {poses[ia->second].data(), poses[ib->second].data(), poses[ic->second].data()};
+        problem.AddResidualBlock(
+            mapping_internal::makeMotionPriorCost(mp.A_a, mp.A_b, mp.A_c, mp.sigma_rot_rad, mp.sigma_trans_m), nullptr,
+            blocks[0], blocks[1], blocks[2]);
+        for (int k = 0; k < 3; ++k) {
+          const int pi = k == 0 ? ia->second : k == 1 ? ib->second : ic->second;
+          if (!problem.HasManifold(blocks[k])) problem.SetManifold(blocks[k], &manifold);
+          pose_used[pi] = true;
+        }
+      }
+    }
     for (std::size_t i = 0; i < poses.size(); ++i) {
       if (!problem.HasParameterBlock(poses[i].data())) continue;
       if (!problem.HasManifold(poses[i].data())) problem.SetManifold(poses[i].data(), &manifold);
@@ -231,7 +250,8 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
       bool ok = pc.z() >= params_.min_depth;
       double chi2 = 0;
       if (ok && x.obs.stereo()) {
-        StereoReprojectionCost c(cam, Eigen::Vector3d(x.obs.u_l, x.obs.v, x.obs.u_r), x.obs.sigma);
+        StereoReprojectionCost c(cam, Eigen::Vector3d(x.obs.u_l, x.obs.v, x.obs.u_r), x.obs.sigma,
+                                 params_.disparity_weight);
         ok = c.Evaluate(params, e, nullptr);
         chi2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
         ok = ok && chi2 <= params_.chi2_stereo;

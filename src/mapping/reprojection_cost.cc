@@ -51,8 +51,8 @@ void transformPoint(const double* pose, const double* p_world, double* p_cam, do
 }
 
 StereoReprojectionCost::StereoReprojectionCost(const PinholeStereo& cam, const Eigen::Vector3d& measurement,
-                                               double sigma)
-    : cam_(cam), z_(measurement), inv_sigma_(1.0 / sigma) {}
+                                               double sigma, double disparity_weight)
+    : cam_(cam), z_(measurement), inv_sigma_(1.0 / sigma), k_(disparity_weight) {}
 
 bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* residuals,
                                       double** jacobians) const {
@@ -70,8 +70,10 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
   residuals[0] = (u - z_[0]) * inv_sigma_;
   residuals[1] = (v - z_[1]) * inv_sigma_;
   residuals[2] = (u - cam_.bf * iz - z_[2]) * inv_sigma_;
+  if (k_ > 0) residuals[2] = k_ * (residuals[0] - residuals[2]);
   if (!jacobians) return true;
-  const Mat33 Jp = projectionJacobian(cam_, pc) * inv_sigma_;
+  Mat33 Jp = projectionJacobian(cam_, pc) * inv_sigma_;
+  if (k_ > 0) Jp.row(2) = k_ * (Jp.row(0) - Jp.row(2));
   if (want_pose) {
     Eigen::Map<Mat37> J(jacobians[0]);
     J = Jp * d_pose;

@@ -27,14 +27,17 @@ void transformPoint(const double* pose, const double* p_world, double* p_cam, do
 
 class StereoReprojectionCost final : public ceres::SizedCostFunction<3, 7, 3> {
  public:
-  // measurement = (u_l, v, u_r)
-  StereoReprojectionCost(const PinholeStereo& cam, const Eigen::Vector3d& measurement, double sigma);
+  // measurement = (u_l, v, u_r). disparity_weight k > 0: the third residual is
+  // k * (disparity - measured disparity) / sigma instead of the u_r error.
+  StereoReprojectionCost(const PinholeStereo& cam, const Eigen::Vector3d& measurement, double sigma,
+                         double disparity_weight = 0);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   PinholeStereo cam_;
   Eigen::Vector3d z_;
   double inv_sigma_;
+  double k_;
 };
 
 class MonoReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {

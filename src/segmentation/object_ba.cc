@@ -15,7 +15,7 @@ void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to) 
 }
 
 ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
-                                 int max_iterations, double time_budget_ms, double max_shift_m, double max_turn_rad) {
+                                 const ObjectBaOptions& opt) {
   ObjectBaStats st;
   if (window->size() < 3) return st;
   MapSnapshot snap;
@@ -54,12 +54,29 @@ ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFr
   }
   if (st.observations < 12) return st;
   BaParams bp;
-  bp.max_iterations = max_iterations;
-  bp.time_budget_ms = time_budget_ms;
+  bp.max_iterations = opt.max_iterations;
+  bp.time_budget_ms = opt.time_budget_ms;
+  bp.disparity_weight = opt.disparity_weight;
   bp.always_fix_oldest = true;
+  std::vector<MotionPrior> priors;
+  if (opt.prior_rot_rad > 0 && opt.prior_trans_m > 0)
+    for (std::size_t k = 2; k < window->size(); ++k) {
+      const ObjectWindowFrame &a = (*window)[k - 2], &b = (*window)[k - 1], &c = (*window)[k];
+      if (b.index != a.index + 1 || c.index != b.index + 1) continue;
+      MotionPrior mp;
+      mp.a = KeyframeId(static_cast<std::int64_t>(k - 2));
+      mp.b = KeyframeId(static_cast<std::int64_t>(k - 1));
+      mp.c = KeyframeId(static_cast<std::int64_t>(k));
+      mp.A_a = a.T_world_camera;
+      mp.A_b = b.T_world_camera;
+      mp.A_c = c.T_world_camera;
+      mp.sigma_rot_rad = opt.prior_rot_rad;
+      mp.sigma_trans_m = opt.prior_trans_m;
+      priors.push_back(mp);
+    }
   LocalBundleAdjuster ba(rig, bp);
   MapCommit commit;
-  const BaResult r = ba.solve(snap, nullptr, &commit);
+  const BaResult r = ba.solve(snap, nullptr, &commit, &priors);
   st.ran = true;
   st.frames = static_cast<int>(window->size());
   st.points = r.points_optimised;
@@ -71,7 +88,7 @@ ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFr
     const SE3 before = window->back().T_object_camera.inverse(), after = T.inverse();
     const double shift = (after.translation() - before.translation()).norm();
     const double turn = Eigen::AngleAxisd(after.linear() * before.linear().transpose()).angle();
-    if (!after.matrix().allFinite() || after.translation().z() <= 0 || shift > max_shift_m || turn > max_turn_rad) {
+    if (!after.matrix().allFinite() || after.translation().z() <= 0 || shift > opt.max_shift_m || turn > opt.max_turn_rad) {
       st.rejected = true;
       return st;
     }

@@ -178,16 +178,22 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   return true;
 }
 
-bool clusterVelocityAgrees(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object,
-                           const Eigen::Vector3d& ray, double z, std::size_t n, int frames, const StereoRig& rig,
-                           double rel, double abs_m, double sigma_d_px) {
+double clusterVelocityRatio(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object, const Eigen::Vector3d& ray,
+                            double z, std::size_t n, int frames, const StereoRig& rig, double rel, double abs_m,
+                            double sigma_d_px) {
   const double tol = rel * std::max(v_cluster.norm(), v_object.norm()) + abs_m;
   const Eigen::Vector3d d = v_cluster - v_object;
   const double along = d.dot(ray);
   const double across = (d - along * ray).norm();
   const double sigma_z = z * z / std::max(1e-9, rig.bf()) * sigma_d_px *
                          std::sqrt(2.0 / static_cast<double>(std::max<std::size_t>(1, n))) / std::max(1, frames);
-  return across <= tol && std::abs(along) <= tol + 3 * sigma_z;
+  return std::max(across / tol, std::abs(along) / (tol + 3 * sigma_z));
+}
+
+bool clusterVelocityAgrees(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object,
+                           const Eigen::Vector3d& ray, double z, std::size_t n, int frames, const StereoRig& rig,
+                           double rel, double abs_m, double sigma_d_px) {
+  return clusterVelocityRatio(v_cluster, v_object, ray, z, n, frames, rig, rel, abs_m, sigma_d_px) <= 1.0;
 }
 
 double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, const std::vector<int>& features,

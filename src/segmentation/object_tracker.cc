@@ -122,22 +122,28 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       if (obj_clusters[k].empty()) lost.push_back(static_cast<int>(k));
     std::stable_sort(lost.begin(), lost.end(),
                      [&](int a, int b) { return objects_[a].last_seen > objects_[b].last_seen; });
+    // Each test alone is loose (a cluster near the edge of the search radius, or with a
+    // velocity at the edge of its tolerance, is still plausible); both at once are not: the
+    // score (distance / radius)^2 + (velocity difference / tolerance)^2 must be <= 1, and the
+    // lost object with the lowest score takes the cluster.
+    double best_score = std::numeric_limits<double>::infinity();
     for (int k : lost) {
       const double gap = static_cast<double>(std::min<std::uint64_t>(frame.index - objects_[k].last_seen, 30));
       const Eigen::Vector3d pred = objects_[k].c_world + objects_[k].v_world * gap;
-      const double d = (cw - pred).norm();
-      if (v_c && !clusterVelocityAgrees(*v_c, objects_[k].v_world, ray, c_cam.z(), mc.features.size(),
-                                        std::max(1, mc.baseline_frames), rig, 0.5, 0.03))
-        continue;  // moves otherwise
-      if (d >= params_.reacquire_radius_m + params_.reacquire_growth_m * gap) continue;
+      const double d_ratio = (cw - pred).norm() / (params_.reacquire_radius_m + params_.reacquire_growth_m * gap);
+      const double v_ratio = v_c ? clusterVelocityRatio(*v_c, objects_[k].v_world, ray, c_cam.z(), mc.features.size(),
+                                                        std::max(1, mc.baseline_frames), rig, 0.5, 0.03)
+                                 : 0.0;
+      const double score = d_ratio * d_ratio + v_ratio * v_ratio;
+      if (d_ratio >= 1.0 || v_ratio > 1.0 || score > 1.0 || score >= best_score) continue;
       // Lost for longer than persistence bridges: nearness alone could hand the id to another
       // object moving nearby; enough of the cluster's descriptors must be found in its points.
       if (gap > params_.persist_max_gap && params_.reacquire_min_descriptor_share > 0) {
         const double share = descriptorShare(objects_[k].points, frame, mc.features, 50, 0.9);
         if (share >= 0 && share < params_.reacquire_min_descriptor_share) continue;
       }
+      best_score = score;
       found = k;
-      break;
     }
     if (found >= 0) {
       cluster_obj[c] = found;
@@ -203,8 +209,13 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const bool has_cluster = !obj_clusters[k].empty();
     // An object kept only by its stored points that stopped moving for long may have
     // slid onto the background: it is not kept any longer (found again by a cluster).
-    const bool stationary = frame.index >= obj.last_cluster + 15 && obj.c_history.size() >= 15 &&
-                            (obj.c_history.back().second - obj.c_history.front().second).norm() < params_.persist_min_motion_m;
+    // (turning in place is moving: a spinning object keeps its centre)
+    const bool stationary =
+        frame.index >= obj.last_cluster + 15 && obj.c_history.size() >= 15 &&
+        (obj.c_history.back().second.translation() - obj.c_history.front().second.translation()).norm() <
+            params_.persist_min_motion_m &&
+        Eigen::AngleAxisd(obj.c_history.back().second.linear() * obj.c_history.front().second.linear().transpose()).angle() <
+            params_.persist_min_turn_deg * M_PI / 180.0;
     const bool can_persist = params_.persist_min_features > 0 && obj.initialised && !stationary &&
                              frame.index <= obj.last_seen + static_cast<std::uint64_t>(params_.persist_max_gap);
     if (!has_cluster && !can_persist) continue;
@@ -293,12 +304,12 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, feats);
     // velocity over the recent poses (stereo depth noise makes one step too noisy)
     // (of the pose's origin: it is refined against the stored points and less noisy)
-    obj.c_history.emplace_back(frame.index, obj.T_wo.translation());
+    obj.c_history.emplace_back(frame.index, obj.T_wo);
     while (obj.c_history.size() > 16) obj.c_history.pop_front();
     if (has_cluster) obj.last_cluster = frame.index;
     if (obj.c_history.size() >= 2) {
       const auto& [i0, c0] = obj.c_history[obj.c_history.size() > 10 ? obj.c_history.size() - 10 : 0];
-      obj.v_world = (obj.T_wo.translation() - c0) / static_cast<double>(frame.index - i0);
+      obj.v_world = (obj.T_wo.translation() - c0.translation()) / static_cast<double>(frame.index - i0);
     }
     if (!o.first_sight && frame.index == obj.last_seen + 1)  // rotation per frame (world), for the prediction
       obj.w_rot = nearestRotation(obj.T_wo.linear() * T_wo_prev.linear().transpose());

@@ -16,7 +16,8 @@ namespace {
 // are at least min_matches) and returns the matches that fit it within fit_px.
 std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const TrackedFrame& frame,
                                               const StereoRig& rig, const std::vector<ObjectPointMatch>& m,
-                                              double huber_px, double fit_px, std::size_t min_matches, SE3* T) {
+                                              double huber_px, double fit_px, std::size_t min_matches, double disparity_weight,
+                                              SE3* T) {
   if (m.size() < min_matches) return {};
   std::vector<Eigen::Vector3d> src, obs;
   for (const ObjectPointMatch& mm : m) {
@@ -24,7 +25,7 @@ std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const 
     src.push_back(points.at(mm.key).p_obj);
     obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
   }
-  refineStereoMotion(rig, src, obs, huber_px, 8, T);
+  refineStereoMotion(rig, src, obs, huber_px, 8, T, disparity_weight);
   std::vector<ObjectPointMatch> fit;
   for (std::size_t k = 0; k < src.size(); ++k)
     if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(m[k]);
@@ -150,6 +151,7 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   ObjectWindowFrame wf;
   wf.index = frame.index;
   wf.T_object_camera = obj->T_co.inverse();
+  wf.T_world_camera = frame.T_world_camera;
   for (int i : feats) {
     const Feature& f = frame.features[i];
     if (f.track_id < 0 || !f.hasDepth() || f.u_right < 0 || !obj->points.count(f.track_id)) continue;
@@ -162,8 +164,14 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   while (static_cast<int>(obj->window.size()) > params_.object_ba_window) obj->window.pop_front();
   // No time budget: the result must not depend on the machine load (runs are deterministic).
   // A diverged solve (> max_jump_m or 20 deg for the newest frame) keeps the tracked pose.
-  const ObjectBaStats st =
-      adjustObjectWindow(rig, &obj->window, &obj->points, params_.object_ba_iterations, 0.0, params_.max_jump_m, 0.35);
+  ObjectBaOptions opt;
+  opt.max_iterations = params_.object_ba_iterations;
+  opt.max_shift_m = params_.max_jump_m;
+  opt.max_turn_rad = 0.35;
+  opt.prior_rot_rad = params_.motion_prior_rot_deg * M_PI / 180.0;
+  opt.prior_trans_m = params_.motion_prior_trans_m;
+  opt.disparity_weight = params_.disparity_weight;
+  const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, opt);
   if (!st.ran || st.rejected) return {};
   obj->T_co = obj->window.back().T_object_camera.inverse();
   obj->T_wo = frame.T_world_camera * obj->T_co;
@@ -277,7 +285,8 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   SE3 T = T_pred;
   std::vector<int> fit;
   std::vector<ObjectPointMatch> fit_m =
-      refineOnMatches(obj->points, frame, rig, m, params_.object_huber_px, params_.object_fit_px, 6, &T);
+      refineOnMatches(obj->points, frame, rig, m, params_.object_huber_px, params_.object_fit_px, 6,
+                      params_.disparity_weight, &T);
   // after a gap (wider search, no track continuity) more support is needed
   const std::size_t need = consecutive ? 6 : 10;
   bool refined = fit_m.size() >= need && fit_m.size() >= 0.4 * m.size();
@@ -298,7 +307,8 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
         all.push_back(pm);
       SE3 T2 = Tr;
       std::vector<ObjectPointMatch> fit2 =
-          refineOnMatches(obj->points, frame, rig, all, params_.object_huber_px, params_.object_fit_px, 3, &T2);
+          refineOnMatches(obj->points, frame, rig, all, params_.object_huber_px, params_.object_fit_px, 3,
+                          params_.disparity_weight, &T2);
       if (fit2.size() >= fit_m.size()) {
         Tr = T2;
         fit_m = std::move(fit2);

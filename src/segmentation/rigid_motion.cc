@@ -51,7 +51,9 @@ double stereoReprojectionError(const StereoRig& rig, const SE3& T, const Eigen::
 }
 
 double refineStereoMotion(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
-                          const std::vector<Eigen::Vector3d>& obs, double huber_px, int iterations, SE3* T) {
+                          const std::vector<Eigen::Vector3d>& obs, double huber_px, int iterations, SE3* T,
+                          double disparity_weight) {
+  const double k = disparity_weight;
   const double bf = rig.bf();
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
@@ -61,7 +63,8 @@ double refineStereoMotion(const StereoRig& rig, const std::vector<Eigen::Vector3
       const Eigen::Vector3d X = (*T) * src[i];
       Eigen::Vector3d pr;
       if (!projectStereoUvr(rig, X, &pr)) continue;
-      const Eigen::Vector3d e = pr - obs[i];
+      Eigen::Vector3d e = pr - obs[i];
+      if (k > 0) e.z() = k * (e.x() - e.z());  // k * (disparity - measured disparity)
       const double en = e.norm();
       const double w = en <= huber_px ? 1.0 : huber_px / en;
       const double iz = 1.0 / X.z(), iz2 = iz * iz;
@@ -74,6 +77,7 @@ double refineStereoMotion(const StereoRig& rig, const std::vector<Eigen::Vector3
       Eigen::Matrix3d sk;
       sk << 0, X.z(), -X.y(), -X.z(), 0, X.x(), X.y(), -X.x(), 0;  // -[X]x
       J.rightCols<3>() = Jp * sk;
+      if (k > 0) J.row(2) = k * (J.row(0) - J.row(2));
       H += w * J.transpose() * J;
       g += w * J.transpose() * e;
       ++used;

@@ -46,11 +46,15 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("persist_min_features", &persist_min_features);
   r.readInt("persist_max_gap", &persist_max_gap);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
+  r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readDouble("max_jump_m", &max_jump_m);
   r.readInt("object_ba_window", &object_ba_window);
   r.readDouble("depth_gate_m", &depth_gate_m);
   r.readInt("object_ba_iterations", &object_ba_iterations);
   r.readDouble("rotation_smoothing", &rotation_smoothing);
+  r.readDouble("disparity_weight", &disparity_weight);
+  r.readDouble("motion_prior_rot_deg", &motion_prior_rot_deg);
+  r.readDouble("motion_prior_trans_m", &motion_prior_trans_m);
   r.readDouble("object_search_radius_px", &object_search_radius_px);
   r.readDouble("grow_radius_px", &grow_radius_px);
   r.readDouble("grow_depth_m", &grow_depth_m);
@@ -103,9 +107,13 @@ Status SegmentationParams::check() const {
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");
+  need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");
   need(object_ba_window >= 0 && object_ba_window <= 50, "Segmentation.object_ba_window must be in [0, 50]");
   need(object_ba_iterations >= 1 && object_ba_iterations <= 100, "Segmentation.object_ba_iterations must be in [1, 100]");
+  need(fin(disparity_weight) && disparity_weight >= 0 && disparity_weight <= 100, "Segmentation.disparity_weight must be in [0, 100]");
+  need(fin(motion_prior_rot_deg) && motion_prior_rot_deg >= 0, "Segmentation.motion_prior_rot_deg must be >= 0 (0: none)");
+  need(fin(motion_prior_trans_m) && motion_prior_trans_m >= 0, "Segmentation.motion_prior_trans_m must be >= 0 (0: none)");
   need(fin(rotation_smoothing) && rotation_smoothing >= 0 && rotation_smoothing < 1,
        "Segmentation.rotation_smoothing must be in [0, 1)");
   need(fin(max_jump_m) && max_jump_m > 0, "Segmentation.max_jump_m must be > 0");

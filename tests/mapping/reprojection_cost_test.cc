@@ -1,8 +1,10 @@
+#include <memory>
 #include <random>
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include "motion_prior_cost.h"
 #include "reprojection_cost.h"
 #include "synthetic_scene.h"
 
@@ -67,9 +69,27 @@ TEST(ReprojectionCost, AnalyticJacobiansMatchNumericDerivatives) {
     const double sigma = 1.0 + 0.2 * (trial % 3);
     StereoReprojectionCost s(cam(), Eigen::Vector3d(300, 200, 280), sigma);
     checkJacobians(s, params);
+    StereoReprojectionCost sd(cam(), Eigen::Vector3d(300, 200, 280), sigma, 5.0);  // (u_l, v, 5 disparity)
+    checkJacobians(sd, params);
     MonoReprojectionCost m(cam(), Eigen::Vector2d(300, 200), sigma);
     checkJacobians(m, params);
   }
+}
+
+TEST(ReprojectionCost, DisparityWeightScalesOnlyTheDisparityResidual) {
+  const PinholeStereo c = cam();
+  std::vector<double> pose = {0, 0, 0, 1, 0, 0, 0}, point = {0.2, -0.1, 3.0};
+  const double* p[2] = {pose.data(), point.data()};
+  const double u = c.fx * 0.2 / 3.0 + c.cx, v = c.fy * -0.1 / 3.0 + c.cy, d = c.bf / 3.0;
+  // measured 1 px right in u_l and u_r (the same disparity), then 0.5 px more disparity
+  double r[3];
+  ASSERT_TRUE(StereoReprojectionCost(c, Eigen::Vector3d(u + 1, v, u + 1 - d), 1.0, 4.0).Evaluate(p, r, nullptr));
+  EXPECT_NEAR(r[0], -1, 1e-9);
+  EXPECT_NEAR(r[1], 0, 1e-9);
+  EXPECT_NEAR(r[2], 0, 1e-9);
+  ASSERT_TRUE(StereoReprojectionCost(c, Eigen::Vector3d(u, v, u - d - 0.5), 2.0, 4.0).Evaluate(p, r, nullptr));
+  EXPECT_NEAR(r[0], 0, 1e-9);
+  EXPECT_NEAR(r[2], 4.0 * -0.5 / 2.0, 1e-9);  // k (predicted - measured disparity) / sigma
 }
 
 TEST(ReprojectionCost, ZeroAtTheTrueProjectionAndWhitened) {
@@ -126,6 +146,46 @@ TEST(ReprojectionCost, ManifoldJacobianMatchesTangentDifferences) {
     ASSERT_TRUE(f.Evaluate(pm, rm, nullptr));
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(J(i, k), (rp[i] - rm[i]) / (2 * h), 1e-4 * std::max(1.0, std::abs(J(i, k))));
   }
+}
+
+SE3 yawPose(double yaw, const Eigen::Vector3d& t) {
+  SE3 T = SE3::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() = t;
+  return T;
+}
+
+std::vector<double> poseBlock(const SE3& T) {
+  const Eigen::Quaterniond q(T.linear());
+  return {q.x(), q.y(), q.z(), q.w(), T.translation().x(), T.translation().y(), T.translation().z()};
+}
+
+TEST(MotionPriorCost, ZeroForAConstantBodyMotionAndTheAccelerationOtherwise) {
+  // Body (object) poses B_k = A_k * T_k; A_k = camera poses, T_k = the blocks (camera <- object).
+  const SE3 A0 = yawPose(0.1, Eigen::Vector3d(0.0, 0, 0)), A1 = yawPose(0.12, Eigen::Vector3d(0.05, 0, 0.1)),
+            A2 = yawPose(0.15, Eigen::Vector3d(0.1, 0.01, 0.2));
+  SE3 step = SE3::Identity();
+  step.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  step.translation() = Eigen::Vector3d(0.03, 0, 0.06);
+  const SE3 B0 = yawPose(0.4, Eigen::Vector3d(1, 0.2, 4)), B1 = B0 * step, B2 = B1 * step;
+  const double sr = 0.02, st = 0.01;
+  std::unique_ptr<ceres::CostFunction> f(mapping_internal::makeMotionPriorCost(A0, A1, A2, sr, st));
+  auto eval = [&](const SE3& b2, double* r) {
+    const std::vector<double> p0 = poseBlock(A0.inverse() * B0), p1 = poseBlock(A1.inverse() * B1),
+                              p2 = poseBlock(A2.inverse() * b2);
+    const double* p[3] = {p0.data(), p1.data(), p2.data()};
+    return f->Evaluate(p, r, nullptr);
+  };
+  double r[6];
+  ASSERT_TRUE(eval(B2, r));
+  for (double x : r) EXPECT_NEAR(x, 0, 1e-9);
+  // the last step turns 0.01 rad more and moves 5 mm more along the body's x
+  SE3 extra = SE3::Identity();
+  extra.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  extra.translation() = Eigen::Vector3d(0.005, 0, 0);
+  ASSERT_TRUE(eval(B1 * step * extra, r));
+  EXPECT_NEAR(Eigen::Vector3d(r[0], r[1], r[2]).norm(), 0.01 / sr, 1e-6);
+  EXPECT_NEAR(Eigen::Vector3d(r[3], r[4], r[5]).norm(), 0.005 / st, 1e-6);
 }
 
 }  // namespace

@@ -25,6 +25,18 @@ std::array<std::uint8_t, 32> randomDescriptor(std::mt19937& rng) {
   return d;
 }
 
+ObjectBaOptions plainOptions() {
+  ObjectBaOptions o;
+  o.max_iterations = 10;
+  return o;
+}
+
+ObjectBaOptions tightOptions() {  // a divergence limit no solve can meet
+  ObjectBaOptions o = plainOptions();
+  o.max_shift_m = o.max_turn_rad = 1e-9;
+  return o;
+}
+
 double rotationDeg(const SE3& a, const SE3& b) {
   return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() * 180.0 / M_PI;
 }
@@ -230,12 +242,12 @@ TEST(ObjectBa, WindowAdjustmentReducesPoseAndPointErrors) {
   {  // a limit no solve can meet: rejected, nothing changed
     std::deque<ObjectWindowFrame> w = window;
     ObjectPoints p = pts;
-    const ObjectBaStats r = adjustObjectWindow(rig, &w, &p, 10, 0, 1e-9, 1e-9);
+    const ObjectBaStats r = adjustObjectWindow(rig, &w, &p, tightOptions());
     EXPECT_TRUE(r.ran && r.rejected);
     EXPECT_TRUE(w.back().T_object_camera.isApprox(window.back().T_object_camera));
     EXPECT_EQ(p.at(5).p_obj, pts.at(5).p_obj);
   }
-  const ObjectBaStats st = adjustObjectWindow(rig, &window, &pts, 10, 0);
+  const ObjectBaStats st = adjustObjectWindow(rig, &window, &pts, plainOptions());
   ASSERT_TRUE(st.ran);
   EXPECT_EQ(st.frames, 8);
   double err_after = 0;

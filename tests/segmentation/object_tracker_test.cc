@@ -21,10 +21,11 @@ struct SeqRun {
 
 // Runs segmentation + object tracking; each estimated object is compared with the
 // ground-truth label of the majority of its features.
-SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames) {
+SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames,
+                   const SegmentationParams& params = {}) {
   SeqRun run;
-  MotionSegmenter seg;
-  ObjectTracker tracker;
+  MotionSegmenter seg(params);
+  ObjectTracker tracker(params);
   const StereoRig rig = test::devRig();
   for (int f = 0; f < n_frames; ++f) {
     const test::SynthFrame sf = seq.frame(f, 0.05);
@@ -76,7 +77,11 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   c.yaw_rate = -0.03;
   c.first_frame = 18;
   for (const auto& o : {a, b, c}) seq.addObject(o);
-  const SeqRun run = runSequence(seq, {a, b, c}, 30);
+  // The generator's noise is independent on u_l, v and u_r: the (u_l, v, u_r) residual is
+  // the right one for it (the default disparity weight models the front-end's noise).
+  SegmentationParams sp;
+  sp.disparity_weight = 0;
+  const SeqRun run = runSequence(seq, {a, b, c}, 30, sp);
 
   EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
                                                 << " frames";

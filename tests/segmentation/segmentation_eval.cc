@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -96,6 +97,11 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_REACQ")) sp.reacquire_radius_m = std::atof(k);
   if (const char* k = std::getenv("SEG_GATE")) sp.depth_gate_m = std::atof(k);
   if (const char* k = std::getenv("SEG_BA")) sp.object_ba_window = std::atoi(k);
+  if (const char* k = std::getenv("SEG_BA_ITERS")) sp.object_ba_iterations = std::atoi(k);
+  if (const char* k = std::getenv("SEG_ROT_SMOOTH")) sp.rotation_smoothing = std::atof(k);
+  if (const char* k = std::getenv("SEG_DISP_W")) sp.disparity_weight = std::atof(k);
+  if (const char* k = std::getenv("SEG_PRIOR_ROT")) sp.motion_prior_rot_deg = std::atof(k);
+  if (const char* k = std::getenv("SEG_PRIOR_TRANS")) sp.motion_prior_trans_m = std::atof(k);
   if (const char* k = std::getenv("SEG_LONG")) sp.long_baseline_frames = std::atoi(k);
   MotionSegmenter segmenter(sp);
   ObjectTracker objects(sp);
@@ -107,6 +113,9 @@ int main(int argc, char** argv) {
   std::map<int, std::vector<std::pair<SE3, SE3>>> pose_pairs;  // (est id, gt id) below
   std::map<std::pair<int, int>, std::vector<std::pair<SE3, SE3>>> pairs_by;
   int static_called_object = 0;
+  std::map<int, std::vector<double>> oracle_motion_err;  // gt id -> rotation error of its oracle cluster motion (deg)
+  std::map<int, std::vector<double>> depth_err;
+  std::unordered_map<long, Eigen::Vector3d> gt_depth_prev;  // SEG_GT_DEPTH: track -> previous frame's point  // gt id -> feature disparity errors (px)
   std::map<int, std::array<long, 3>> final_labels;  // gt object -> features labelled (object, static, unknown)
   for (int i = 0; i < n; ++i) {
     StereoFrame f;
@@ -130,6 +139,39 @@ int main(int argc, char** argv) {
           ft.has_prev = false;
           ft.track_id = -1;
         }
+    }
+    if (std::getenv("SEG_GT_DEPTH")) {  // diagnostic: feature depths from the ground truth (estimator floor)
+      char dn[64];
+      std::snprintf(dn, sizeof(dn), "/depth/%06d.png", i);
+      const cv::Mat dm = cv::imread(dir + dn, cv::IMREAD_UNCHANGED);
+      std::unordered_map<long, Eigen::Vector3d> now;
+      for (Feature& ft : t.features) {
+        if (!ft.hasDepth()) continue;
+        const double z = dm.at<std::uint16_t>(cv::Point(ft.kp.pt)) / 1000.0;
+        if (z <= 0) continue;
+        ft.depth = static_cast<float>(z);
+        ft.p_cur = Eigen::Vector3d((ft.kp.pt.x - rig.cx) / rig.fx * z, (ft.kp.pt.y - rig.cy) / rig.fy * z, z);
+        ft.u_right = static_cast<float>(ft.kp.pt.x - rig.fx * rig.baseline / z);
+        if (ft.track_id >= 0) {
+          now[ft.track_id] = ft.p_cur;
+          const auto it = gt_depth_prev.find(ft.track_id);
+          if (ft.has_prev && it != gt_depth_prev.end()) ft.p_prev = it->second;
+        }
+      }
+      gt_depth_prev = std::move(now);
+    }
+    if (std::getenv("SEG_DEPTH_ERR")) {  // diagnostic: disparity error of features per GT object
+      char dn[64], mn[64];
+      std::snprintf(dn, sizeof(dn), "/depth/%06d.png", i);
+      std::snprintf(mn, sizeof(mn), "/masks/%06d.png", i);
+      const cv::Mat dm = cv::imread(dir + dn, cv::IMREAD_UNCHANGED), mm = cv::imread(dir + mn, cv::IMREAD_GRAYSCALE);
+      for (const Feature& ft : t.features) {
+        if (!ft.hasDepth() || dm.empty()) continue;
+        const int g = mm.at<std::uint8_t>(cv::Point(ft.kp.pt));
+        const double zt = dm.at<std::uint16_t>(cv::Point(ft.kp.pt)) / 1000.0;
+        if (g == 255 || zt <= 0) continue;
+        depth_err[g].push_back(rig.fx * rig.baseline * (1.0 / ft.depth - 1.0 / zt));
+      }
     }
     SegmentationResult seg = segmenter.segment(t, rig);
     char mname[64];
@@ -165,6 +207,19 @@ int main(int argc, char** argv) {
         alignPointSets(a, b, &c.T_cur_prev);
         refineStereoMotion(rig, a, o, 2.0, 8, &c.T_cur_prev);
         c.features = fs;
+        const auto o1 = gt_objects.find(i), o0 = gt_objects.find(i - 1);
+        if (g != 0 && i > 0 && o1 != gt_objects.end() && o0 != gt_objects.end() && o1->second.count(g) && o0->second.count(g)) {
+          const SE3 Mg = gt[i].inverse() * o1->second.at(g) * o0->second.at(g).inverse() * gt[i - 1];
+          oracle_motion_err[g].push_back(
+              Eigen::AngleAxisd(Eigen::Matrix3d(Mg.linear().transpose() * c.T_cur_prev.linear())).angle() * 180.0 / M_PI);
+          if (std::getenv("SEG_ORACLE_V")) {
+            std::vector<double> rg;
+            for (int k : fs) rg.push_back(100 * (Mg * t.features[k].p_prev - t.features[k].p_cur).norm());
+            std::sort(rg.begin(), rg.end());
+            std::printf("oracle frame %d gt%d: n %zu, rot err %.1f deg, GT-motion 3D residual p50 %.1f p90 %.1f max %.1f cm\n", i, g,
+                        fs.size(), oracle_motion_err[g].back(), rg[rg.size() / 2], rg[rg.size() * 9 / 10], rg.back());
+          }
+        }
         for (int k : fs) seg.labels[k] = c.label;
         seg.clusters.push_back(c);
       }
@@ -319,6 +374,17 @@ int main(int argc, char** argv) {
       auto q = [&](double a) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(a * v.size()))]; };
       std::printf("resid K=%d gt%d n=%zu p10 %.2f p50 %.2f p90 %.2f p95 %.2f p99 %.2f\n", K, g, v.size(), q(0.1), q(0.5), q(0.9), q(0.95), q(0.99));
     }
+  for (auto& [g, v] : oracle_motion_err) {
+    std::sort(v.begin(), v.end());
+    std::printf("oracle cluster motion rotation error gt%d: median %.2f p90 %.2f deg\n", g, v[v.size() / 2], v[v.size() * 9 / 10]);
+  }
+  for (auto& [g, v] : depth_err) {
+    std::sort(v.begin(), v.end(), [](double a, double b) { return std::abs(a) < std::abs(b); });
+    double m = 0;
+    for (double x : v) m += x;
+    std::printf("disparity error gt%d: n %zu mean %+.3f |e| p50 %.3f p90 %.3f p99 %.3f px\n", g, v.size(), m / v.size(),
+                std::abs(v[v.size() / 2]), std::abs(v[v.size() * 9 / 10]), std::abs(v[v.size() * 99 / 100]));
+  }
   std::printf("object tracking %.1f ms mean / %.1f ms max per frame\n", n ? sum_obj_ms / n : 0.0, max_obj_ms);
   for (const auto& [g, c] : final_labels)
     std::printf("features on gt%d: %ld object-labelled, %ld static, %ld unknown\n", g, c[0], c[1], c[2]);
@@ -340,12 +406,32 @@ int main(int argc, char** argv) {
     X.linear() = nearestRotation(Rs);
     X.translation() = ts / static_cast<double>(pairs.size());
     double se = 0;
-    for (const auto& [g, e] : pairs) se += ((g * X).translation() - e.translation()).squaredNorm();
-    std::printf("est %d ~ gt %d: %zu frames, position RMSE %.3f m\n", key.first, key.second, pairs.size(),
-                std::sqrt(se / pairs.size()));
+    double sr = 0;
+    for (const auto& [g, e] : pairs) {
+      se += ((g * X).translation() - e.translation()).squaredNorm();
+      const double a = Eigen::AngleAxisd(Eigen::Matrix3d((g.linear() * X.linear()).transpose() * e.linear())).angle() * 180.0 / M_PI;
+      sr += a * a;
+    }
+    std::vector<double> inc;  // per-frame rotation error of the motion between consecutive estimates
+    for (std::size_t k = 1; k < pairs.size(); ++k) {
+      const Eigen::Matrix3d Me = pairs[k].second.linear() * pairs[k - 1].second.linear().transpose();
+      const Eigen::Matrix3d Mg = pairs[k].first.linear() * pairs[k - 1].first.linear().transpose();
+      inc.push_back(Eigen::AngleAxisd(Eigen::Matrix3d(Mg.transpose() * Me)).angle() * 180.0 / M_PI);
+    }
+    std::sort(inc.begin(), inc.end());
+    std::printf("est %d ~ gt %d: %zu frames, position RMSE %.3f m, rotation RMSE %.1f deg, motion rotation error median %.1f deg\n",
+                key.first, key.second, pairs.size(), std::sqrt(se / pairs.size()), std::sqrt(sr / pairs.size()),
+                inc.empty() ? 0.0 : inc[inc.size() / 2]);
     if (std::getenv("SEG_POSE_ERR")) {
       std::printf("  errors (cm):");
       for (const auto& [g, e] : pairs) std::printf(" %.0f", 100 * ((g * X).translation() - e.translation()).norm());
+      std::printf("\n  rotation increments est/gt (deg):");
+      for (std::size_t k = 1; k < pairs.size(); ++k) {
+        const auto& [g0, e0] = pairs[k - 1];
+        const auto& [g1, e1] = pairs[k];
+        std::printf(" %.1f/%.1f", Eigen::AngleAxisd(Eigen::Matrix3d(e1.linear() * e0.linear().transpose())).angle() * 57.3,
+                    Eigen::AngleAxisd(Eigen::Matrix3d(g1.linear() * g0.linear().transpose())).angle() * 57.3);
+      }
       std::printf("\n");
       FILE* fp = std::fopen(("/tmp/pose_" + std::to_string(key.first) + "_" + std::to_string(key.second) + ".txt").c_str(), "w");
       for (const auto& [g, e] : pairs) {

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "dymslam/core/result.h"
 #include "dymslam/core/stereo_rig.h"
@@ -22,6 +23,7 @@ struct BaParams {
   double huber_mono = std::sqrt(5.991);    // 2-DoF
   double chi2_stereo = 7.815;      // observations above are outliers (removed after the solve)
   double chi2_mono = 5.991;
+  double disparity_weight = 0;     // > 0: stereo residuals (u_l, v, k * disparity), see StereoReprojectionCost
   bool second_pass = true;         // re-solve without the outliers (as ORB-SLAM)
   bool always_fix_oldest = false;  // fix the oldest window keyframe even when outside keyframes are fixed
   double min_depth = 1e-3;         // observations of points closer than this (or behind) are outliers
@@ -30,6 +32,19 @@ struct BaParams {
                                    // DENSE_SCHUR only as the fallback without SuiteSparse)
   // Names every bad value.
   Status check() const;
+};
+
+// Soft constant-motion prior over three consecutive keyframes a, b, c (equal time steps):
+// the body poses B_k = A_k * T_kf_world(k) should move by the same body-frame motion
+// from a to b as from b to c. With the object's frame as the map's world and
+// A_k = T_world_camera(k), B_k is the object's world pose (a constant turn rate and speed
+// along its own axes). Residual: the rotation (rad) / sigma_rot_rad and the translation (m) /
+// sigma_trans_m of (B_a^-1 B_b)^-1 (B_b^-1 B_c).
+struct MotionPrior {
+  KeyframeId a, b, c;
+  SE3 A_a = SE3::Identity(), A_b = SE3::Identity(), A_c = SE3::Identity();
+  double sigma_rot_rad = 0.02;
+  double sigma_trans_m = 0.02;
 };
 
 struct BaResult {
@@ -56,8 +71,11 @@ class LocalBundleAdjuster {
   // always_fix_oldest); every point with a stereo or >= 2 observations moves.
   // `abort` (may be null) is polled after every iteration: when set, the solve stops
   // with the state of the last accepted iteration. Fills `commit` (if not null) with the
-  // new poses / points and the outlier observations to erase.
-  BaResult solve(const MapSnapshot& window, const std::atomic<bool>* abort, MapCommit* commit) const;
+  // new poses / points and the outlier observations to erase. `priors` (may be null) add
+  // constant-motion terms between window keyframes (priors naming keyframes outside the
+  // window, or with a sigma <= 0, are skipped).
+  BaResult solve(const MapSnapshot& window, const std::atomic<bool>* abort, MapCommit* commit,
+                 const std::vector<MotionPrior>* priors = nullptr) const;
 
   // localWindow(window_size) of `map`, solve, commit (under the map's lock). Edits to the
   // map between the two are kept, except the poses / positions the solve overwrites.

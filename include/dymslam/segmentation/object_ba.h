@@ -21,6 +21,7 @@ namespace dymslam {
 struct ObjectWindowFrame {
   std::uint64_t index = 0;
   SE3 T_object_camera = SE3::Identity();
+  SE3 T_world_camera = SE3::Identity();  // the camera's pose (for the motion prior)
   std::vector<std::pair<long, Eigen::Vector3d>> obs;  // stored point key, measured (u_l, v, u_r)
 };
 
@@ -31,15 +32,26 @@ struct ObjectBaStats {
   double time_ms = 0;
 };
 
+struct ObjectBaOptions {
+  int max_iterations = 5;
+  double time_budget_ms = 0;  // 0: none
+  // A solve that puts the newest frame's object pose (T_camera_object) farther than these
+  // from where it was, behind the camera or not finite, is a diverged one.
+  double max_shift_m = std::numeric_limits<double>::infinity();
+  double max_turn_rad = std::numeric_limits<double>::infinity();
+  // > 0 (both): every three consecutive window frames add a soft constant-motion prior on
+  // the object's world pose (T_world_camera * T_camera_object): its frame-to-frame motion in
+  // its own frame changes by about these sigmas per frame.
+  double prior_rot_rad = 0;
+  double prior_trans_m = 0;
+  double disparity_weight = 0;  // BaParams::disparity_weight
+};
+
 // Refines window->T_object_camera (all but the oldest frame) and the observed points of
 // `points` in place; at least 3 frames are needed. Outlier observations are dropped from
-// the window. A solve that puts the newest frame's object pose (T_camera_object) more than
-// max_shift_m or max_turn_rad from where it was, behind the camera or not finite, is a
-// diverged one and changes nothing (ObjectBaStats::rejected).
+// the window. A diverged solve changes nothing (ObjectBaStats::rejected).
 ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFrame>* window, ObjectPoints* points,
-                                 int max_iterations, double time_budget_ms,
-                                 double max_shift_m = std::numeric_limits<double>::infinity(),
-                                 double max_turn_rad = std::numeric_limits<double>::infinity());
+                                 const ObjectBaOptions& options);
 
 // Renames a stored point's key in the window's observations.
 void renameWindowKey(std::deque<ObjectWindowFrame>* window, long from, long to);

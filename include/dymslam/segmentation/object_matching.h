@@ -67,6 +67,10 @@ double descriptorShare(const ObjectPoints& points, const TrackedFrame& frame, co
 bool clusterVelocityAgrees(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object,
                            const Eigen::Vector3d& ray, double z, std::size_t n, int frames, const StereoRig& rig,
                            double rel, double abs_m, double sigma_d_px = 0.3);
+// The same test as a ratio: the larger of the two differences over its tolerance (agrees: <= 1).
+double clusterVelocityRatio(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object, const Eigen::Vector3d& ray,
+                            double z, std::size_t n, int frames, const StereoRig& rig, double rel, double abs_m,
+                            double sigma_d_px = 0.3);
 
 // Translation (camera frame) that best lays the given camera-frame points onto the stored
 // points placed with T_camera_object: a grid search over +-search_m in step_m steps of the

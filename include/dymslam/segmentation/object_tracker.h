@@ -67,7 +67,7 @@ class ObjectTracker {
     std::uint64_t last_cluster = 0;                      // last frame with a motion cluster of it
     Eigen::Vector3d c_world = Eigen::Vector3d::Zero();   // centroid of the last inliers
     Eigen::Vector3d v_world = Eigen::Vector3d::Zero();   // its velocity per frame
-    std::deque<std::pair<std::uint64_t, Eigen::Vector3d>> c_history;  // recent centroids (newest last)
+    std::deque<std::pair<std::uint64_t, SE3>> c_history;  // recent world poses (newest last)
     ObjectPoints points;  // by track id
     std::deque<ObjectWindowFrame> window;  // recent frames for the object's local BA
     std::deque<std::pair<std::uint64_t, SE3>> T_co_history;  // recent camera-relative poses (newest last)

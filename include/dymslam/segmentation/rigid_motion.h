@@ -20,10 +20,15 @@ bool projectStereoUvr(const StereoRig& rig, const Eigen::Vector3d& p_cam, Eigen:
 bool alignPointSets(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst, SE3* T);
 
 // Gauss-Newton with a Huber kernel on the stereo reprojection error of T * src_i
-// against obs_i = (u_l, v, u_r). Returns the RMS error (pixels) of the points within
-// `huber_px` * 3 after the last iteration (infinity if none).
+// against obs_i = (u_l, v, u_r). With disparity_weight k > 0 the residual is
+// (u_l, v, k * disparity) instead: a disparity measured to sub-pixel precision at the
+// keypoint counts k times a keypoint position (which moves by about a pixel from frame to
+// frame as the corner is detected again). Returns the RMS error (pixels) of the points
+// within `huber_px` * 3 after the last iteration (infinity if none; in the plain
+// (u_l, v, u_r) error either way).
 double refineStereoMotion(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
-                          const std::vector<Eigen::Vector3d>& obs, double huber_px, int iterations, SE3* T);
+                          const std::vector<Eigen::Vector3d>& obs, double huber_px, int iterations, SE3* T,
+                          double disparity_weight = 0);
 
 // Stereo reprojection residual (pixels, norm of the 3-vector) of T * p against uvr;
 // a large value (1e4) for points behind the camera.

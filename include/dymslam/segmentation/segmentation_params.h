@@ -58,6 +58,7 @@ struct SegmentationParams {
   int persist_min_features = 6;
   int persist_max_gap = 5;          // ... up to this many frames after it was last seen
   double persist_min_motion_m = 0.05;  // ... unless it moved less over 15 frames without a cluster
+  double persist_min_turn_deg = 20;    // and turned less
   double object_search_radius_px = 8;  // stored points searched by projection (0: off; x2.5 after a gap)
   // Growth: unlabelled features within grow_radius_px in the image (and grow_depth_m in
   // depth) of an object's features join it when their motion over the track's oldest
@@ -70,6 +71,11 @@ struct SegmentationParams {
   double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
   int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
   int object_ba_iterations = 5;
+  // Object pose refinement and window BA: stereo residual (u_l, v, k * disparity), see
+  // refineStereoMotion (0: (u_l, v, u_r)).
+  double disparity_weight = 5;
+  double motion_prior_rot_deg = 2;   // window BA: sigma of the change of the object's rotation per frame (0: no prior)
+  double motion_prior_trans_m = 0.02;  // and of its translation per frame (both needed)
   double rotation_smoothing = 0;    // weight of the predicted rotation against the measured one (0: none)
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;
