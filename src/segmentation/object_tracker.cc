@@ -234,6 +234,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.reacquired = !o.first_sight && !consecutive;
     o.persisted = !has_cluster;
     const SE3 T_co_prev = obj.T_co, T_wo_prev = obj.T_wo;
+    const std::uint64_t last_seen_before = obj.last_seen;
     // The prediction M * T_co(t-1) of this frame's camera-relative pose.
     SE3 M = SE3::Identity();
     if (has_cluster && seg.clusters[main_c].baseline_frames == 1) {
@@ -319,6 +320,8 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     while (obj.T_co_history.size() > 32) obj.T_co_history.pop_front();
     obj.c_world = cw;
     obj.last_seen = frame.index;
+    if ((o.first_sight || o.reacquired) && params_.backfill_frames > 0)
+      o.earlier = earlierPoses(obj, frame, feats, rig, o.first_sight ? std::nullopt : std::optional<std::uint64_t>(last_seen_before));
     o.T_world_object = obj.T_wo;
     o.T_camera_object = obj.T_co;
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());

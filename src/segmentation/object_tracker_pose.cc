@@ -248,6 +248,54 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
   }
 }
 
+// On first sight (or seen again: back to the frame after it was last seen): the object's
+// points (its features in this frame, in its frame) are found in
+// the recent samples of their tracks; each earlier frame with enough of them gets the pose
+// that aligns the points to those samples (refined by stereo reprojection), back until one
+// falls short or does not fit.
+std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
+                                                                       const std::vector<int>& feats, const StereoRig& rig,
+                                                                       std::optional<std::uint64_t> last_seen) const {
+  std::vector<std::pair<std::uint64_t, SE3>> out;
+  const SE3 T_oc = obj.T_co.inverse();
+  SE3 T_next = obj.T_co, T_wo_next = obj.T_wo;
+  for (std::uint64_t back = 1; back <= static_cast<std::uint64_t>(params_.backfill_frames) && back <= frame.index; ++back) {
+    const std::uint64_t j = frame.index - back;
+    if (last_seen && j <= *last_seen) break;
+    const auto cam = camera_poses_.find(j);
+    if (cam == camera_poses_.end()) break;
+    std::vector<Eigen::Vector3d> src, dst, obs;
+    for (int i : feats) {
+      const Feature& f = frame.features[i];
+      const auto th = f.track_id >= 0 && f.hasDepth() ? track_history_.find(f.track_id) : track_history_.end();
+      if (th == track_history_.end()) continue;
+      for (const auto& [idx, p] : th->second) {
+        if (idx != j) continue;
+        Eigen::Vector3d uvr;
+        if (!projectStereoUvr(rig, p, &uvr)) break;
+        src.push_back(T_oc * f.p_cur);
+        dst.push_back(p);
+        obs.push_back(uvr);
+        break;
+      }
+    }
+    if (src.size() < static_cast<std::size_t>(params_.persist_min_features)) break;
+    SE3 T = T_next;  // camera j <- object, from the next frame's pose
+    refineStereoMotion(rig, src, obs, params_.object_huber_px, 8, &T, params_.disparity_weight);
+    std::size_t fit = 0;
+    for (std::size_t k = 0; k < src.size(); ++k) fit += stereoReprojectionError(rig, T, src[k], obs[k]) <= params_.object_fit_px;
+    const SE3 T_wo = cam->second * T;
+    if (fit < static_cast<std::size_t>(params_.persist_min_features) || fit < 0.6 * src.size() || !T.matrix().allFinite() ||
+        (T_wo.translation() - T_wo_next.translation()).norm() > params_.max_jump_m)
+      break;
+    out.emplace_back(j, T_wo);
+    T_next = T;
+    T_wo_next = T_wo;
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
 std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
                                            const SE3& M, const StereoRig& rig, bool consecutive,
                                            const std::vector<char>& claimed) {

@@ -47,6 +47,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("persist_max_gap", &persist_max_gap);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
+  r.readInt("backfill_frames", &backfill_frames);
   r.readDouble("max_jump_m", &max_jump_m);
   r.readInt("object_ba_window", &object_ba_window);
   r.readDouble("depth_gate_m", &depth_gate_m);
@@ -107,6 +108,8 @@ Status SegmentationParams::check() const {
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");
+  need(backfill_frames >= 0 && backfill_frames <= grow_window_frames,
+       "Segmentation.backfill_frames must be in [0, grow_window_frames] (the track samples kept)");
   need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");
   need(object_ba_window >= 0 && object_ba_window <= 50, "Segmentation.object_ba_window must be in [0, 50]");

@@ -220,8 +220,15 @@ struct System::Impl {
       if (!st) throw std::runtime_error(st.message());
     };
     if (writer) orThrow(writer->writeCameraPose(m.index, m.timestamp, T, estimated));
+    recent_times[m.index] = m.timestamp;
+    while (recent_times.size() > 64) recent_times.erase(recent_times.begin());
     if (m.objects && estimated) {
       for (const auto& o : m.objects->objects) {
+        // a new object's poses in the frames before it was confirmed come first
+        for (const auto& [idx, T_e] : o.earlier) {
+          const auto t = recent_times.find(idx);
+          if (writer && t != recent_times.end()) orThrow(writer->writeObjectPose(o.id, t->second, T_e));
+        }
         if (writer) orThrow(writer->writeObjectPose(o.id, m.timestamp, o.T_world_object));
         object_ids.insert(o.id);
       }
@@ -273,6 +280,7 @@ struct System::Impl {
   std::map<int, MapId> object_maps;      // object id -> its Atlas map (local-mapping thread)
   int current_map_index = 0;
   std::set<int> object_ids;    // output thread
+  std::map<std::uint64_t, double> recent_times;  // output thread: frame index -> timestamp (recent)
   bool started = false, finished = false, was_lost = false, maps_saved = false;
   std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0}, maps{1},
       object_keyframes_mapped{0};

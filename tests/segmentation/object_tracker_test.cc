@@ -134,5 +134,44 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   EXPECT_GT(n_static, 100);
 }
 
+// A new object's poses in the frames before its confirmation come from its tracks' recent
+// samples: they continue its trajectory backwards (the same offset to the truth).
+TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
+  test::SyntheticSequence seq(21, 0.5);
+  seq.addStatic(500);
+  test::SynthObject a;
+  a.id = 1;
+  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.7);
+  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
+  a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
+  a.yaw_rate = 0.02;
+  a.first_frame = 4;
+  seq.addObject(a);
+  SegmentationParams sp;
+  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  bool checked = false;
+  for (int f = 0; f < 15 && !checked; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+    for (const ObjectObservation& o : r.objects) {
+      if (!o.first_sight) continue;
+      EXPECT_GE(f, 6) << "confirmed after two frames of motion";
+      ASSERT_FALSE(o.earlier.empty());
+      EXPECT_GE(o.earlier.front().first, 4u) << "not before the object came into view";
+      EXPECT_EQ(o.earlier.back().first + 1, static_cast<std::uint64_t>(f));
+      const SE3 X = a.pose(f).inverse() * o.T_world_object;  // the estimate's offset on the object
+      for (const auto& [idx, T] : o.earlier) {
+        EXPECT_LT((T.translation() - (a.pose(static_cast<int>(idx)) * X).translation()).norm(), 0.1) << "frame " << idx;
+        EXPECT_LT(Eigen::AngleAxisd(T.linear().transpose() * (a.pose(static_cast<int>(idx)) * X).linear()).angle(), 0.1);
+      }
+      checked = true;
+    }
+  }
+  EXPECT_TRUE(checked) << "the object was never confirmed";
+}
+
 }  // namespace
 }  // namespace dymslam

@@ -1,9 +1,7 @@
 // Synthetic multi-motion stereo sequences with known labels and poses: a static
 // world, rigid objects with their own motions, a moving camera; features are
 // measured with pixel noise (u_l, v, u_r), triangulated, and associated along
-// tracks like the tracking front-end does. Noise: independent on u_l, v and u_r, or (with
-// disparity_noise_px >= 0) like the front-end's: the keypoint moves by noise_px (u_l, v, and
-// u_r with it), the disparity measured there has its own, smaller noise.
+// tracks like the tracking front-end does.
 #pragma once
 
 #include <cmath>
@@ -65,7 +63,6 @@ class SyntheticSequence {
     return p;
   }
   std::mt19937& rng() { return rng_; }
-  double disparity_noise_px = -1;  // >= 0: the front-end's noise model (see the top)
   void addObject(SynthObject o) { objects_.push_back(std::move(o)); }
 
   SE3 camera(int f) const { return makePose(camera_yaw_rate * f, camera_velocity * f); }
@@ -87,9 +84,7 @@ class SyntheticSequence {
       if (pc.z() < 0.5) return;
       const double u = rig.fx * pc.x() / pc.z() + rig.cx + noise(rng_);
       const double v = rig.fy * pc.y() / pc.z() + rig.cy + noise(rng_);
-      const double ur = disparity_noise_px >= 0
-                            ? u - rig.bf() / pc.z() + std::normal_distribution<double>(0, disparity_noise_px)(rng_)
-                            : rig.fx * pc.x() / pc.z() + rig.cx - rig.bf() / pc.z() + noise(rng_);
+      const double ur = rig.fx * pc.x() / pc.z() + rig.cx - rig.bf() / pc.z() + noise(rng_);
       if (u < 20 || u > rig.width - 20 || v < 20 || v > rig.height - 20 || u - ur < 0.3) return;
       const double z = rig.bf() / (u - ur);
       Meas m;

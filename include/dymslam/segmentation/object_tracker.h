@@ -38,6 +38,10 @@ struct ObjectObservation {
   bool first_sight = false;                // the object got its id in this frame
   bool reacquired = false;                 // seen again after frames without it
   bool persisted = false;                  // no motion cluster this frame: kept by its labelled tracks
+  // First sight or seen again: its poses in the frames before (since it was last seen),
+  // recovered from the recent samples of its feature tracks (oldest first; frame index,
+  // T_world_object).
+  std::vector<std::pair<std::uint64_t, SE3>> earlier;
 };
 
 struct ObjectFrameResult {
@@ -97,6 +101,9 @@ class ObjectTracker {
   void recordTracks(const TrackedFrame& frame);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
+  std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
+                                                          const std::vector<int>& feats, const StereoRig& rig,
+                                                          std::optional<std::uint64_t> last_seen) const;
 
   SegmentationParams params_;
   std::deque<Snapshot> history_;  // newest first

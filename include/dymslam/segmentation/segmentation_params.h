@@ -41,6 +41,7 @@ struct SegmentationParams {
   double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 10;     // smaller clusters never become objects
+  int backfill_frames = 8;          // on first sight, poses of up to this many frames before (0: none; <= grow_window_frames)
   int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
   // Re-identification of a lost object by the predicted centroid of a new cluster.
   double reacquire_radius_m = 0.8;  // within this of the prediction
