@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   TrackerParams tp;
   if (const char* k = std::getenv("SEG_NFEAT")) tp.n_features = std::atoi(k);
   if (const char* k = std::getenv("SEG_FASTMIN")) tp.fast_min_threshold = std::atoi(k);
+  if (const char* k = std::getenv("SEG_THAM")) tp.temporal_max_hamming = std::atoi(k);
+  if (const char* k = std::getenv("SEG_TRATIO")) tp.temporal_ratio = std::atof(k);
   Tracker tracker(rig, tp);
   std::map<long, std::map<int, Eigen::Vector3d>> diag_hist;  // SEG_RESID: track -> frame -> p_cam
   std::vector<SE3> diag_pose;
@@ -115,6 +117,8 @@ int main(int argc, char** argv) {
   int static_called_object = 0;
   std::map<int, std::vector<double>> oracle_motion_err;  // gt id -> rotation error of its oracle cluster motion (deg)
   std::map<int, std::vector<double>> depth_err;
+  std::unordered_map<long, int> track_first;        // SEG_TRACK_AGE: track -> first frame
+  std::map<int, std::map<int, long>> track_age;     // gt id -> age -> features at least that old
   std::unordered_map<long, Eigen::Vector3d> gt_depth_prev;  // SEG_GT_DEPTH: track -> previous frame's point  // gt id -> feature disparity errors (px)
   std::map<int, std::array<long, 3>> final_labels;  // gt object -> features labelled (object, static, unknown)
   for (int i = 0; i < n; ++i) {
@@ -159,6 +163,21 @@ int main(int argc, char** argv) {
         }
       }
       gt_depth_prev = std::move(now);
+    }
+    if (std::getenv("SEG_TRACK_AGE")) {  // diagnostic: track ages of the features per GT object
+      char mn[64];
+      std::snprintf(mn, sizeof(mn), "/masks/%06d.png", i);
+      const cv::Mat mm = cv::imread(dir + mn, cv::IMREAD_GRAYSCALE);
+      for (const Feature& ft : t.features) {
+        if (ft.track_id < 0) continue;
+        const int first = track_first.emplace(ft.track_id, i).first->second;
+        const int g = mm.at<std::uint8_t>(cv::Point(ft.kp.pt));
+        if (g == 255) continue;
+        auto& h = track_age[g];
+        ++h[0];
+        for (int a : {1, 2, 3, 4, 6, 8})
+          if (i - first >= a) ++h[a];
+      }
     }
     if (std::getenv("SEG_DEPTH_ERR")) {  // diagnostic: disparity error of features per GT object
       char dn[64], mn[64];
@@ -374,6 +393,12 @@ int main(int argc, char** argv) {
       auto q = [&](double a) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(a * v.size()))]; };
       std::printf("resid K=%d gt%d n=%zu p10 %.2f p50 %.2f p90 %.2f p95 %.2f p99 %.2f\n", K, g, v.size(), q(0.1), q(0.5), q(0.9), q(0.95), q(0.99));
     }
+  for (const auto& [g, h] : track_age) {
+    std::printf("track ages gt%d (%ld features):", g, h.at(0));
+    for (const auto& [a, n] : h)
+      if (a > 0) std::printf(" >=%d: %.2f", a, static_cast<double>(n) / h.at(0));
+    std::printf("\n");
+  }
   for (auto& [g, v] : oracle_motion_err) {
     std::sort(v.begin(), v.end());
     std::printf("oracle cluster motion rotation error gt%d: median %.2f p90 %.2f deg\n", g, v[v.size() / 2], v[v.size() * 9 / 10]);
