@@ -120,7 +120,11 @@ int main(int argc, char** argv) {
   std::unordered_map<long, int> track_first;        // SEG_TRACK_AGE: track -> first frame
   std::map<int, std::map<int, long>> track_age;     // gt id -> age -> features at least that old
   std::unordered_map<long, Eigen::Vector3d> gt_depth_prev;  // SEG_GT_DEPTH: track -> previous frame's point  // gt id -> feature disparity errors (px)
-  std::map<int, std::array<long, 3>> final_labels;  // gt object -> features labelled (object, static, unknown)
+  std::map<int, std::array<long, 3>> final_labels;
+  std::map<int, std::array<long, 3>> unknown_why;  // gt object -> unknown features: no depth, no previous frame, other
+  long static_labelled_object = 0;                 // static features labelled with an object
+  long static_labelled_from[2] = {0, 0};           // ... in a moving cluster / added by the tracker
+  long static_labelled_persisted = 0;              // ... of an object without a cluster in that frame  // gt object -> features labelled (object, static, unknown)
   for (int i = 0; i < n; ++i) {
     StereoFrame f;
     f.index = i;
@@ -322,9 +326,18 @@ int main(int argc, char** argv) {
     }
     for (std::size_t k = 0; k < t.features.size() && k < obj.feature_labels.size(); ++k) {
       const int g = gtAt(static_cast<int>(k));
-      if (g == 0 || g == 255) continue;
       const int l = obj.feature_labels[k];
+      if (g == 0 && l > 0) {
+        ++static_labelled_object;
+        static_labelled_from[k < seg.labels.size() && seg.labels[k] > 0 ? 0 : 1]++;
+        bool persisted = false;
+        for (const ObjectObservation& o : obj.objects) persisted = persisted || (o.id == l && o.persisted);
+        static_labelled_persisted += persisted;
+      }
+      if (g == 0 || g == 255) continue;
       ++final_labels[g][l > 0 ? 0 : l == 0 ? 1 : 2];
+      const Feature& ft = t.features[k];
+      if (l < 0) ++unknown_why[g][!ft.hasDepth() ? 0 : ft.track_id < 0 || !ft.has_prev ? 1 : 2];
     }
     int on_obj = 0, obj_static = 0;  // candidates on GT objects, and of these labelled static
     int drift_on_obj = 0, drift_total = seg.n_drifting;  // drifting candidates on objects / all
@@ -412,7 +425,10 @@ int main(int argc, char** argv) {
   }
   std::printf("object tracking %.1f ms mean / %.1f ms max per frame\n", n ? sum_obj_ms / n : 0.0, max_obj_ms);
   for (const auto& [g, c] : final_labels)
-    std::printf("features on gt%d: %ld object-labelled, %ld static, %ld unknown\n", g, c[0], c[1], c[2]);
+    std::printf("features on gt%d: %ld object-labelled, %ld static, %ld unknown (%ld without depth, %ld new, %ld other)\n", g,
+                c[0], c[1], c[2], unknown_why[g][0], unknown_why[g][1], unknown_why[g][2]);
+  std::printf("static features labelled with an object: %ld (%ld in a moving cluster, %ld added by the tracker; %ld of persisted objects)\n",
+              static_labelled_object, static_labelled_from[0], static_labelled_from[1], static_labelled_persisted);
   std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
   for (const auto& [id, m] : id_votes) {
     std::printf("est object %d:", id);
