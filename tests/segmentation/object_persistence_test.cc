@@ -310,12 +310,7 @@ TEST(ObjectTracker, ObjectIsKeptByItsStoredPointsWhenClustersStop) {
   test::SyntheticSequence seq(5, 0.3);
   seq.with_descriptors = true;
   seq.addStatic(400);
-  test::SynthObject a;
-  a.id = 1;
-  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.7);
-  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
-  a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
-  a.yaw_rate = 0.02;
+  test::SynthObject a = test::drivingBox(seq.rng(), 1, 60);
   seq.addObject(a);
   MotionSegmenter seg;
   ObjectTracker tracker;

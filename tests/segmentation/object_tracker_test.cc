@@ -56,12 +56,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   test::SyntheticSequence seq(11, 0.5);
   seq.with_descriptors = true;  // re-identification after the occlusion compares descriptors
   seq.addStatic(500);
-  test::SynthObject a;
-  a.id = 1;
-  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 70, 0.7);
-  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
-  a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
-  a.yaw_rate = 0.02;
+  test::SynthObject a = test::drivingBox(seq.rng(), 1, 70);
   test::SynthObject b;
   b.id = 2;
   b.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.6);
@@ -139,12 +134,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
 TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
   test::SyntheticSequence seq(21, 0.5);
   seq.addStatic(500);
-  test::SynthObject a;
-  a.id = 1;
-  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.7);
-  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
-  a.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
-  a.yaw_rate = 0.02;
+  test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
   a.first_frame = 4;
   seq.addObject(a);
   SegmentationParams sp;

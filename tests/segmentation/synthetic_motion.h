@@ -157,4 +157,16 @@ class SyntheticSequence {
   std::map<long, Meas> prev_;
 };
 
+// The tests' usual moving object: a 0.7 m box of n points 5 m ahead, driving left and away
+// while it turns (points drawn from rng).
+inline SynthObject drivingBox(std::mt19937& rng, int id, int n_points) {
+  SynthObject o;
+  o.id = id;
+  o.points = SyntheticSequence::boxPoints(rng, n_points, 0.7);
+  o.T_wo0 = makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
+  o.velocity = Eigen::Vector3d(-0.1, 0, 0.08);
+  o.yaw_rate = 0.02;
+  return o;
+}
+
 }  // namespace dymslam::test
