@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   if (const char* k = std::getenv("SEG_BASELINE")) sp.baseline_frames = std::atoi(k);
   if (const char* k = std::getenv("SEG_DRIFT_FRAMES")) sp.drift_frames = std::atoi(k);
   if (const char* k = std::getenv("SEG_DRIFT_Z")) sp.drift_z = std::atof(k);
+  if (const char* k = std::getenv("SEG_DRIFT_SIGMA")) sp.drift_sigma_px = std::atof(k);
   if (const char* k = std::getenv("SEG_MIN_CLUSTER")) sp.min_cluster_features = std::atoi(k);
   if (const char* k = std::getenv("SEG_MIN_OBJECT")) sp.min_object_features = std::atoi(k);
   if (const char* k = std::getenv("SEG_THR")) sp.inlier_threshold_px = std::atof(k);
