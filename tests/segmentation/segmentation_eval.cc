@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
   std::unordered_map<long, Eigen::Vector3d> gt_depth_prev;  // SEG_GT_DEPTH: track -> previous frame's point  // gt id -> feature disparity errors (px)
   std::map<int, std::array<long, 3>> final_labels;
   std::map<int, std::array<long, 3>> unknown_why;  // gt object -> unknown features: no depth, no previous frame, other
+  std::map<int, std::array<long, 2>> depth_share;  // gt id -> features without / with depth
   long static_labelled_object = 0;                 // static features labelled with an object
   long static_labelled_from[2] = {0, 0};           // ... in a moving cluster / added by the tracker
   long static_labelled_persisted = 0;              // ... of an object without a cluster in that frame  // gt object -> features labelled (object, static, unknown)
@@ -335,6 +336,7 @@ int main(int argc, char** argv) {
         for (const ObjectObservation& o : obj.objects) persisted = persisted || (o.id == l && o.persisted);
         static_labelled_persisted += persisted;
       }
+      if (g != 255) ++depth_share[g][t.features[k].hasDepth() ? 1 : 0];
       if (g == 0 || g == 255) continue;
       ++final_labels[g][l > 0 ? 0 : l == 0 ? 1 : 2];
       const Feature& ft = t.features[k];
@@ -428,6 +430,8 @@ int main(int argc, char** argv) {
   for (const auto& [g, c] : final_labels)
     std::printf("features on gt%d: %ld object-labelled, %ld static, %ld unknown (%ld without depth, %ld new, %ld other)\n", g,
                 c[0], c[1], c[2], unknown_why[g][0], unknown_why[g][1], unknown_why[g][2]);
+  for (const auto& [g, c] : depth_share)
+    std::printf("gt%d: %.2f of %ld features have stereo depth\n", g, static_cast<double>(c[1]) / (c[0] + c[1]), c[0] + c[1]);
   std::printf("static features labelled with an object: %ld (%ld in a moving cluster, %ld added by the tracker; %ld of persisted objects)\n",
               static_labelled_object, static_labelled_from[0], static_labelled_from[1], static_labelled_persisted);
   std::printf("objects whose features are mostly static: %d object-frames\n", static_called_object);
