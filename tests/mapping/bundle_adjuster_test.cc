@@ -332,10 +332,12 @@ TEST(BaParams, CheckNamesEveryBadValue) {
   EXPECT_TRUE(p.check().ok());
   p.window_size = 0;
   p.huber_stereo = -1;
+  p.disparity_weight = -1;
   const Status s = p.check();
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("window_size"), std::string::npos);
   EXPECT_NE(s.message().find("huber_stereo"), std::string::npos);
+  EXPECT_NE(s.message().find("disparity_weight"), std::string::npos);
 }
 
 }  // namespace

@@ -125,9 +125,14 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   EXPECT_EQ(q.theta, 400);
   q.theta = -1;
   q.confirm_frames = 0;
+  q.disparity_weight = -1;
+  q.motion_prior_rot_deg = -2;
+  q.backfill_frames = q.grow_window_frames + 1;  // more frames than the track samples kept
+  q.persist_min_turn_deg = -1;
   const Status c = q.check();
-  EXPECT_NE(c.message().find("theta"), std::string::npos);
-  EXPECT_NE(c.message().find("confirm_frames"), std::string::npos);
+  for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames",
+                          "persist_min_turn_deg"})
+    EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 
 }  // namespace
