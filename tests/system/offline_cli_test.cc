@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 #include <csignal>
@@ -189,15 +190,30 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
   if (!objects.empty()) {
     EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
   }
+  // Object trajectories are in time order (a new object's earlier frames are written first).
+  if (std::filesystem::exists(out + "/objects"))
+    for (const auto& d : std::filesystem::directory_iterator(out + "/objects")) {
+      std::ifstream in(d.path() / "trajectory_tum.txt");
+      double t = 0, last = -1;
+      std::string line;
+      int lines = 0;
+      while (std::getline(in, line)) {
+        std::istringstream(line) >> t;
+        EXPECT_GT(t, last) << d.path() << " line " << lines + 1;
+        last = t;
+        ++lines;
+      }
+      EXPECT_GT(lines, 0) << d.path();
+    }
 }
 
 // Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
 // driving (2) objects.
 TEST(OfflineEndToEnd, DevCorridorAccuracy) {
-  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.85, 0.2}, {2, 0.85, 0.05}});
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.92, 0.06}, {2, 0.9, 0.02}});
 }
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
-  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.6, 0.2}, {2, 0.85, 0.25}});
+  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.8, 0.08}, {2, 0.92, 0.06}});
 }
 
 }  // namespace
