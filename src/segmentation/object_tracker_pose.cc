@@ -248,11 +248,10 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
   }
 }
 
-// On first sight (or seen again: back to the frame after it was last seen): the object's
-// points (its features in this frame, in its frame) are found in
-// the recent samples of their tracks; each earlier frame with enough of them gets the pose
-// that aligns the points to those samples (refined by stereo reprojection), back until one
-// falls short or does not fit.
+// On first sight, or when seen again (back to the frame after it was last seen): the object's
+// points (its features in this frame, in its frame) are found in the recent samples of their
+// tracks; each earlier frame with enough of them gets the pose that aligns the points to those
+// samples (refined by stereo reprojection), back until a frame falls short or does not fit.
 std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
                                                                        const std::vector<int>& feats, const StereoRig& rig,
                                                                        std::optional<std::uint64_t> last_seen) const {
@@ -264,7 +263,7 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
     if (last_seen && j <= *last_seen) break;
     const auto cam = camera_poses_.find(j);
     if (cam == camera_poses_.end()) break;
-    std::vector<Eigen::Vector3d> src, dst, obs;
+    std::vector<Eigen::Vector3d> src, obs;
     for (int i : feats) {
       const Feature& f = frame.features[i];
       const auto th = f.track_id >= 0 && f.hasDepth() ? track_history_.find(f.track_id) : track_history_.end();
@@ -274,7 +273,6 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
         Eigen::Vector3d uvr;
         if (!projectStereoUvr(rig, p, &uvr)) break;
         src.push_back(T_oc * f.p_cur);
-        dst.push_back(p);
         obs.push_back(uvr);
         break;
       }

@@ -224,7 +224,8 @@ struct System::Impl {
     while (recent_times.size() > 64) recent_times.erase(recent_times.begin());
     if (m.objects && estimated) {
       for (const auto& o : m.objects->objects) {
-        // a new object's poses in the frames before it was confirmed come first
+        // poses of the frames before a new object was confirmed (or since a re-found one was
+        // last seen) come first
         for (const auto& [idx, T_e] : o.earlier) {
           const auto t = recent_times.find(idx);
           if (writer && t != recent_times.end()) orThrow(writer->writeObjectPose(o.id, t->second, T_e));
