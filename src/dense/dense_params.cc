@@ -53,6 +53,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("object_outlier_std", &object_outlier_std);
   r.readDouble("object_max_depth", &object_max_depth);
   r.readInt("object_label_border", &object_label_border);
+  r.readDouble("object_extent_margin_m", &object_extent_margin_m);
   if (!r.errors().empty()) return Error{joinMessages("bad dense settings: ", r.errors())};
   return check();
 }
@@ -104,6 +105,8 @@ Status DenseParams::check() const {
   need(pos(object_outlier_std), "Dense.object_outlier_std must be > 0");
   need(pos(object_max_depth), "Dense.object_max_depth must be > 0");
   need(object_label_border >= 0 && object_label_border <= 50, "Dense.object_label_border must be in [0, 50]");
+  need(std::isfinite(object_extent_margin_m) && object_extent_margin_m >= 0,
+       "Dense.object_extent_margin_m must be >= 0 (0: off)");
   if (!e.empty()) return Error{joinMessages("bad dense settings: ", e)};
   return Status::Ok();
 }

@@ -122,6 +122,28 @@ std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, con
   return out;
 }
 
+int cropObjectToBox(const cv::Mat& depth, int label, const SE3& T_object_camera, const StereoRig& rig,
+                    const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, cv::Mat* labels) {
+  if (depth.empty() || depth.type() != CV_32F || depth.size() != labels->size() || labels->type() != CV_32S) return 0;
+  const Eigen::Matrix3d R = T_object_camera.linear();
+  const Eigen::Vector3d t = T_object_camera.translation();
+  int changed = 0;
+  for (int y = 0; y < labels->rows; ++y) {
+    int* l = labels->ptr<int>(y);
+    const float* z = depth.ptr<float>(y);
+    for (int x = 0; x < labels->cols; ++x) {
+      if (l[x] != label || !(z[x] > 0)) continue;
+      const Eigen::Vector3d p =
+          R * Eigen::Vector3d((x - rig.cx) * z[x] / rig.fx, (y - rig.cy) * z[x] / rig.fy, z[x]) + t;
+      if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+        l[x] = 0;
+        ++changed;
+      }
+    }
+  }
+  return changed;
+}
+
 int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels) {
   if (mask.size() != labels->size()) return 0;
   int changed = 0;

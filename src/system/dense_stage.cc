@@ -72,10 +72,36 @@ void DenseStage::process(const FrameMsg& msg) {
     return labeler_->label(msg.left, depth, points, keyframe ? projectedMasks(msg) : std::map<int, cv::Mat>{});
   }();
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
+  if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
   if (params_.warp_keyframe_masks) warpKeyframeMasks(msg, keyframe, depth, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);
   if (options_.scene_every_frames > 0 && msg.index % options_.scene_every_frames == 0) writeScene(msg);
+}
+
+void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const {
+  if (!msg.objects) return;
+  const TrackedFrame& f = *msg.frame;
+  for (const auto& o : msg.objects->objects) {
+    const SE3 T_oc = o.T_world_object.inverse() * f.T_world_camera;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+    int n = 0;
+    for (int i : o.features) {
+      const Feature& ft = f.features[static_cast<std::size_t>(i)];
+      if (!ft.hasDepth()) continue;
+      const Eigen::Vector3d p = T_oc * ft.p_cur;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      ++n;
+    }
+    if (n < 10) continue;  // too few to bound it
+    if (o.has_extent) {
+      lo = lo.cwiseMin(o.extent_min);
+      hi = hi.cwiseMax(o.extent_max);
+    }
+    const Eigen::Vector3d m = Eigen::Vector3d::Constant(params_.object_extent_margin_m);
+    cropObjectToBox(depth, o.id, T_oc, rig_, lo - m, hi + m, labels);
+  }
 }
 
 void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels) {

@@ -51,6 +51,8 @@ class DenseStage {
   void writeScene(const FrameMsg& msg);
   // Keyframe: keeps each object's labelled pixels; other frames: replaces each object's
   // region by its keyframe pixels moved with its pose.
+  // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
+  void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
   void warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
 
   StereoRig rig_;

@@ -110,6 +110,37 @@ TEST(Labels, ProjectedMaskRuleSparesSuperpixelsWithEnoughOwnFeatures) {
   EXPECT_EQ(applyProjectedMaskRule(sp, masks, 0.9, &c, &own1, 2), 2);
 }
 
+// An object 2 m ahead, 0.4 m wide (object frame centred on it), whose mask spread onto the
+// wall around it at the same depth: only the pixels within the box (+ margin) keep the label.
+TEST(Labels, CropToTheObjectBoxSendsTheSpreadBackToStatic) {
+  const StereoRig rig = smallRig();  // 200 x 100, f = 100
+  cv::Mat depth(rig.height, rig.width, CV_32F, cv::Scalar(2.0f));
+  cv::Mat labels(rig.height, rig.width, CV_32S, cv::Scalar(0));
+  labels(cv::Rect(40, 20, 120, 60)).setTo(3);  // 2.4 m wide at 2 m: the object and the wall beside it
+  labels(cv::Rect(90, 40, 20, 10)).setTo(5);   // another object's pixels are not touched
+  depth(cv::Rect(150, 70, 10, 10)).setTo(0.0f);  // no depth: kept
+  SE3 T_oc = SE3::Identity();
+  T_oc.translation() = Eigen::Vector3d(0, 0, -2);  // object frame: its centre at 2 m ahead
+  const Eigen::Vector3d lo(-0.2, -0.2, -0.1), hi(0.2, 0.2, 0.1);
+  const int changed = cropObjectToBox(depth, 3, T_oc, rig, lo, hi, &labels);
+  EXPECT_GT(changed, 0);
+  for (int y = 0; y < rig.height; ++y)
+    for (int x = 0; x < rig.width; ++x) {
+      const int l = labels.at<int>(y, x);
+      const double X = (x - rig.cx) * 2.0 / rig.fx, Y = (y - rig.cy) * 2.0 / rig.fy;
+      const bool inside = std::abs(X) <= 0.2 && std::abs(Y) <= 0.2;
+      if (x >= 90 && x < 110 && y >= 40 && y < 50) {
+        EXPECT_EQ(l, 5);
+      } else if (x >= 150 && x < 160 && y >= 70 && y < 80) {
+        EXPECT_EQ(l, 3) << "pixels without depth keep the label";
+      } else if (x >= 40 && x < 160 && y >= 20 && y < 80) {
+        EXPECT_EQ(l, inside ? 3 : 0) << x << "," << y;
+      } else {
+        EXPECT_EQ(l, 0);
+      }
+    }
+}
+
 TEST(Labels, ProjectModelMaskCoversTheModel) {
   const StereoRig rig = smallRig();
   // A 0.4 x 0.4 m square of points every 1 cm, 2 m in front of the camera, in an object frame

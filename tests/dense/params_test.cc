@@ -33,9 +33,11 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p = DenseParams();
   p.num_disparities = 50;
   p.block_size = 4;
+  p.object_extent_margin_m = -0.1;
   const Status c = p.check();
   EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
+  EXPECT_NE(c.message().find("Dense.object_extent_margin_m"), std::string::npos) << c.message();
 }
 
 }  // namespace

@@ -65,6 +65,9 @@ struct DenseParams {
   int object_outlier_k = 16;             // neighbours of the statistical outlier removal (0: off)
   double object_outlier_std = 1.5;       // threshold in standard deviations
   double object_max_depth = 10.0;        // metres
+  // Keyframe masks: an object's pixels farther than this outside the box of its points (its
+  // labelled features now and its stored points, object frame) become static (0: off).
+  double object_extent_margin_m = 0.05;
   int object_label_border = 1;           // object pixels this close to another label are skipped
 
   // Reads "Dense.<name>" keys present in `node` (root of a settings file); reports every bad

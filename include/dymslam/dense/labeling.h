@@ -70,6 +70,13 @@ int applyProjectedMaskRule(const Superpixels& sp, const std::map<int, cv::Mat>& 
 int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
                            double depth_tol, std::vector<int>* labels);
 
+// Pixels labelled `label` (labels CV_32S) whose depth (CV_32F m) puts them outside the box
+// [lo, hi] of the object's frame (T_object_camera * back-projected pixel) become static (0):
+// a mask that spread onto the floor or the wall next to the object reaches beyond the object.
+// Pixels without depth are kept. Returns the number of pixels changed.
+int cropObjectToBox(const cv::Mat& depth, int label, const SE3& T_object_camera, const StereoRig& rig,
+                    const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, cv::Mat* labels);
+
 // Per-pixel label image (CV_32S) from superpixel labels.
 cv::Mat labelImage(const Superpixels& sp, const std::vector<int>& sp_labels);
 
