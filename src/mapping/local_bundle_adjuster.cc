@@ -192,13 +192,12 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
         const auto ia = kf_index.find(mp.a), ib = kf_index.find(mp.b), ic = kf_index.find(mp.c);
         if (ia == kf_index.end() || ib == kf_index.end() || ic == kf_index.end()) continue;
         if (!(mp.sigma_rot_rad > 0) || !(mp.sigma_trans_m > 0)) continue;
-        double* blocks[3] = {poses[ia->second].data(), poses[ib->second].data(), poses[ic->second].data()};
+        const int idx[3] = {ia->second, ib->second, ic->second};
         problem.AddResidualBlock(
             mapping_internal::makeMotionPriorCost(mp.A_a, mp.A_b, mp.A_c, mp.sigma_rot_rad, mp.sigma_trans_m), nullptr,
-            blocks[0], blocks[1], blocks[2]);
-        for (int k = 0; k < 3; ++k) {
-          const int pi = k == 0 ? ia->second : k == 1 ? ib->second : ic->second;
-          if (!problem.HasManifold(blocks[k])) problem.SetManifold(blocks[k], &manifold);
+            poses[idx[0]].data(), poses[idx[1]].data(), poses[idx[2]].data());
+        for (int pi : idx) {
+          if (!problem.HasManifold(poses[pi].data())) problem.SetManifold(poses[pi].data(), &manifold);
           pose_used[pi] = true;
         }
       }

@@ -178,6 +178,23 @@ bool relocaliseObject(const ObjectPoints& points, const TrackedFrame& frame, con
   return true;
 }
 
+bool pointExtent(const ObjectPoints& points, Eigen::Vector3d* lo, Eigen::Vector3d* hi) {
+  std::vector<double> ax[3];
+  for (const auto& [key, p] : points)
+    if (p.n >= 3)
+      for (int a = 0; a < 3; ++a) ax[a].push_back(p.p_obj[a]);
+  const std::size_t n = ax[0].size();
+  if (n < 10) return false;
+  const std::size_t k = n * 2 / 100;
+  for (int a = 0; a < 3; ++a) {
+    std::nth_element(ax[a].begin(), ax[a].begin() + k, ax[a].end());
+    (*lo)[a] = ax[a][k];
+    std::nth_element(ax[a].begin(), ax[a].begin() + (n - 1 - k), ax[a].end());
+    (*hi)[a] = ax[a][n - 1 - k];
+  }
+  return true;
+}
+
 double clusterVelocityRatio(const Eigen::Vector3d& v_cluster, const Eigen::Vector3d& v_object, const Eigen::Vector3d& ray,
                             double z, std::size_t n, int frames, const StereoRig& rig, double rel, double abs_m,
                             double sigma_d_px) {

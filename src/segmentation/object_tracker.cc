@@ -322,20 +322,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     obj.last_seen = frame.index;
     if ((o.first_sight || o.reacquired) && params_.backfill_frames > 0)
       o.earlier = earlierPoses(obj, frame, feats, rig, o.first_sight ? std::nullopt : std::optional<std::uint64_t>(last_seen_before));
-    {
-      std::vector<double> ax[3];
-      for (const auto& [key, p] : obj.points)
-        if (p.n >= 3)
-          for (int a = 0; a < 3; ++a) ax[a].push_back(p.p_obj[a]);
-      if (ax[0].size() >= 10) {
-        for (int a = 0; a < 3; ++a) {
-          std::sort(ax[a].begin(), ax[a].end());
-          o.extent_min[a] = ax[a][ax[a].size() * 2 / 100];
-          o.extent_max[a] = ax[a][ax[a].size() - 1 - ax[a].size() * 2 / 100];
-        }
-        o.has_extent = true;
-      }
-    }
+    if (frame.is_keyframe) o.has_extent = pointExtent(obj.points, &o.extent_min, &o.extent_max);  // for dense masks
     o.T_world_object = obj.T_wo;
     o.T_camera_object = obj.T_co;
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());

@@ -12,6 +12,18 @@
 namespace dymslam {
 namespace {
 
+// Refines T (camera <- object) on object points src observed at obs (u_l, v, u_r); returns
+// which of them fit it within fit_px.
+std::vector<std::size_t> refineAndFit(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
+                                      const std::vector<Eigen::Vector3d>& obs, double huber_px, double fit_px,
+                                      double disparity_weight, SE3* T) {
+  refineStereoMotion(rig, src, obs, huber_px, 8, T, disparity_weight);
+  std::vector<std::size_t> fit;
+  for (std::size_t k = 0; k < src.size(); ++k)
+    if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(k);
+  return fit;
+}
+
 // Refines T (camera <- object) on the matches of stored points to stereo features (when there
 // are at least min_matches) and returns the matches that fit it within fit_px.
 std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const TrackedFrame& frame,
@@ -25,10 +37,8 @@ std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const 
     src.push_back(points.at(mm.key).p_obj);
     obs.emplace_back(f.kp.pt.x, f.kp.pt.y, f.u_right);
   }
-  refineStereoMotion(rig, src, obs, huber_px, 8, T, disparity_weight);
   std::vector<ObjectPointMatch> fit;
-  for (std::size_t k = 0; k < src.size(); ++k)
-    if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(m[k]);
+  for (std::size_t k : refineAndFit(rig, src, obs, huber_px, fit_px, disparity_weight, T)) fit.push_back(m[k]);
   return fit;
 }
 
@@ -279,9 +289,8 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
     }
     if (src.size() < static_cast<std::size_t>(params_.persist_min_features)) break;
     SE3 T = T_next;  // camera j <- object, from the next frame's pose
-    refineStereoMotion(rig, src, obs, params_.object_huber_px, 8, &T, params_.disparity_weight);
-    std::size_t fit = 0;
-    for (std::size_t k = 0; k < src.size(); ++k) fit += stereoReprojectionError(rig, T, src[k], obs[k]) <= params_.object_fit_px;
+    const std::size_t fit =
+        refineAndFit(rig, src, obs, params_.object_huber_px, params_.object_fit_px, params_.disparity_weight, &T).size();
     const SE3 T_wo = cam->second * T;
     if (fit < static_cast<std::size_t>(params_.persist_min_features) || fit < 0.6 * src.size() || !T.matrix().allFinite() ||
         (T_wo.translation() - T_wo_next.translation()).norm() > params_.max_jump_m)

@@ -37,6 +37,10 @@ int hamming256(const std::uint8_t* a, const std::uint8_t* b);
 // Mean camera-frame point of the given features that have depth (zero if none).
 Eigen::Vector3d featureCentroid(const TrackedFrame& frame, const std::vector<int>& features);
 
+// Per-axis 2nd to 98th percentile of the points fused from at least 3 observations (object
+// frame); false (nothing written) when there are fewer than 10 of them.
+bool pointExtent(const ObjectPoints& points, Eigen::Vector3d* lo, Eigen::Vector3d* hi);
+
 // Stored points seen within `max_age` frames, projected with T_camera_object, each
 // matched to the best unclaimed stereo feature within `radius_px` (Hamming <= max_hamming,
 // best < ratio * second best, depth within 0.1 m + 10 % of the prediction); one feature per

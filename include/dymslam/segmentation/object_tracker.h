@@ -42,8 +42,8 @@ struct ObjectObservation {
   // recovered from the recent samples of its feature tracks (oldest first; frame index,
   // T_world_object).
   std::vector<std::pair<std::uint64_t, SE3>> earlier;
-  // Extent of its stored points seen at least 3 times (object frame; 2nd to 98th percentile
-  // per axis); empty when it has fewer than 10 such points.
+  // Keyframes only: extent of its stored points seen at least 3 times (object frame; 2nd to
+  // 98th percentile per axis); has_extent false when it has fewer than 10 such points.
   Eigen::Vector3d extent_min = Eigen::Vector3d::Zero(), extent_max = Eigen::Vector3d::Zero();
   bool has_extent = false;
 };
