@@ -5,6 +5,7 @@ add_library(dymslam_dense
   stereo_depth.cc
   slic.cc
   labeling.cc
+  motion_check.cc
   fusion_util.cc
   voxel_map.cc
   object_model.cc

@@ -37,6 +37,14 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("projected_mask_splat", &projected_mask_splat);
   r.readInt("projected_mask_close", &projected_mask_close);
   r.readInt("projected_mask_dilate", &projected_mask_dilate);
+  r.readBool("motion_check", &motion_check);
+  r.readInt("motion_check_gap", &motion_check_gap);
+  r.readInt("motion_check_stride", &motion_check_stride);
+  r.readDouble("motion_check_truncate", &motion_check_truncate);
+  r.readInt("motion_check_min_pixels", &motion_check_min_pixels);
+  r.readDouble("motion_check_ratio", &motion_check_ratio);
+  r.readDouble("motion_check_min_gain", &motion_check_min_gain);
+  r.readInt("motion_check_region_px", &motion_check_region_px);
   r.readDouble("voxel_size", &voxel_size);
   r.readInt("fuse_stride", &fuse_stride);
   r.readDouble("fuse_max_depth", &fuse_max_depth);
@@ -44,6 +52,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readBool("warp_keyframe_masks", &warp_keyframe_masks);
   r.readInt("warp_max_age", &warp_max_age);
   r.readInt("warp_stride", &warp_stride);
+  r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
   r.readInt("carve_min_votes", &carve_min_votes);
@@ -88,6 +97,13 @@ Status DenseParams::check() const {
   need(projected_mask_close >= 1 && projected_mask_close <= 51 && projected_mask_close % 2 == 1,
        "Dense.projected_mask_close must be odd in [1, 51]");
   need(projected_mask_dilate >= 0 && projected_mask_dilate <= 50, "Dense.projected_mask_dilate must be in [0, 50]");
+  need(motion_check_gap >= 1 && motion_check_gap <= 30, "Dense.motion_check_gap must be in [1, 30]");
+  need(motion_check_stride >= 1 && motion_check_stride <= 8, "Dense.motion_check_stride must be in [1, 8]");
+  need(pos(motion_check_truncate), "Dense.motion_check_truncate must be > 0");
+  need(motion_check_min_pixels >= 1, "Dense.motion_check_min_pixels must be >= 1");
+  need(pos(motion_check_ratio) && motion_check_ratio <= 1, "Dense.motion_check_ratio must be in (0, 1]");
+  need(std::isfinite(motion_check_min_gain) && motion_check_min_gain >= 0, "Dense.motion_check_min_gain must be >= 0");
+  need(motion_check_region_px >= 0 && motion_check_region_px <= 500, "Dense.motion_check_region_px must be in [0, 500]");
   need(map_min_support >= 1, "Dense.map_min_support must be >= 1");
   need(pos(voxel_size) && voxel_size <= 1, "Dense.voxel_size must be in (0, 1] m");
   need(fuse_stride >= 1 && fuse_stride <= 16, "Dense.fuse_stride must be in [1, 16]");
@@ -97,6 +113,7 @@ Status DenseParams::check() const {
        "Dense.projected_mask_fill_depth_m must be >= 0");
   need(warp_max_age >= 1 && warp_max_age <= 100, "Dense.warp_max_age must be in [1, 100]");
   need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
+  need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
   need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");

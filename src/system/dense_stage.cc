@@ -4,8 +4,11 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/dense/labeling.h"
+#include "dymslam/dense/motion_check.h"
 #include "dymslam/dense/object_model.h"
 #include "dymslam/core/ply_io.h"
 #include "dymslam/dense/scene_export.h"
@@ -66,17 +69,79 @@ void DenseStage::process(const FrameMsg& msg) {
     if (!d) throw std::runtime_error("dense stereo: " + d.message());
     depth = d->depth;
   }
+  if (params_.mask_backfill_frames > 0 && msg.objects) {
+    for (const auto& o : msg.objects->objects) {
+      if (o.earlier.empty()) continue;
+      backfill_pending_[o.id] = true;
+      for (const auto& [idx, T_wo] : o.earlier) {
+        auto it = kept_masks_.find(idx);
+        if (it != kept_masks_.end()) it->second.T_world_object[o.id] = T_wo;
+      }
+    }
+  }
+  cv::Mat grey;
+  if (params_.motion_check) grey = motionCheckImage(msg.left);
   const std::vector<LabelledPoint> points = labelledPoints(f.features);
   Result<FrameLabeler::Output> lab = [&] {
     ScopedTimer t(profiler_, keyframe ? "dense.labels_keyframe" : "dense.labels");
     return labeler_->label(msg.left, depth, points, keyframe ? projectedMasks(msg) : std::map<int, cv::Mat>{});
   }();
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
+  if (keyframe && params_.motion_check) {
+    ScopedTimer t(profiler_, "dense.motion_check");
+    if (motionCheck(msg, grey, depth, lab->superpixels, &lab->sp_labels) > 0)
+      lab->labels = labelImage(lab->superpixels, lab->sp_labels);
+  }
+  if (params_.motion_check) remember(msg, grey);
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
   if (params_.warp_keyframe_masks) warpKeyframeMasks(msg, keyframe, depth, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
+  if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels);
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);
   if (options_.scene_every_frames > 0 && msg.index % options_.scene_every_frames == 0) writeScene(msg);
+}
+
+void DenseStage::remember(const FrameMsg& msg, cv::Mat grey) {
+  PastFrame p;
+  p.grey = std::move(grey);
+  p.T_world_camera = msg.frame->T_world_camera;
+  if (msg.objects)
+    for (const auto& o : msg.objects->objects) p.T_world_object[o.id] = o.T_world_object;
+  past_.push_back(std::move(p));
+  while (static_cast<int>(past_.size()) > params_.motion_check_gap) past_.pop_front();
+}
+
+int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
+                            std::vector<int>* sp_labels) const {
+  if (past_.empty() || depth.empty()) return 0;
+  const PastFrame& prev = past_.front();
+  const SE3 T_prev_world = prev.T_world_camera.inverse();
+  const SE3& T_wc = msg.frame->T_world_camera;
+  std::vector<MotionModelWarp> models;
+  models.push_back({0, T_prev_world * T_wc, cv::Rect()});
+  if (msg.objects) {
+    const cv::Mat labels = labelImage(sp, *sp_labels);
+    const cv::Rect image(0, 0, labels.cols, labels.rows);
+    const int r = params_.motion_check_region_px;
+    for (const auto& o : msg.objects->objects) {
+      const auto it = prev.T_world_object.find(o.id);
+      if (it == prev.T_world_object.end()) continue;
+      const cv::Mat mine = labels == o.id;
+      const cv::Rect box = cv::boundingRect(mine);
+      if (box.empty()) continue;
+      const cv::Rect region = cv::Rect(box.x - r, box.y - r, box.width + 2 * r, box.height + 2 * r) & image;
+      models.push_back({o.id, T_prev_world * it->second * o.T_world_object.inverse() * T_wc, region});
+    }
+  }
+  if (models.size() < 2) return 0;
+  MotionCheckOptions opt;
+  opt.stride = params_.motion_check_stride;
+  opt.truncate = static_cast<float>(params_.motion_check_truncate);
+  opt.min_pixels = params_.motion_check_min_pixels;
+  opt.ratio = params_.motion_check_ratio;
+  opt.min_gain = params_.motion_check_min_gain;
+  const auto costs = superpixelWarpCosts(sp, grey, depth, prev.grey, rig_, models, opt);
+  return relabelByMotion(sp, costs, models, opt, sp_labels);
 }
 
 void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const {
@@ -113,6 +178,7 @@ void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv:
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
+      if (backfill_pending_.erase(o.id) && !km.points_object.empty()) backfillMasks(o.id, km.points_object, msg.index);
       continue;
     }
     const auto it = keyframe_masks_.find(o.id);
@@ -121,6 +187,35 @@ void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv:
       continue;
     const cv::Mat mask = projectModelMask(it->second.points_object, T_co, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
     replaceObjectRegion(mask, o.id, labels);
+  }
+}
+
+void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels) {
+  KeptMask& k = kept_masks_[msg.index];
+  k.labels = labels;
+  k.T_world_camera = msg.frame->T_world_camera;
+  if (msg.objects) {
+    for (const auto& o : msg.objects->objects) {
+      k.T_world_object[o.id] = o.T_world_object;
+      const auto it = keyframe_masks_.find(o.id);
+      if (params_.warp_keyframe_masks && it != keyframe_masks_.end() && !it->second.points_object.empty() &&
+          msg.index <= it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
+        k.warped[o.id] = true;
+    }
+  }
+  while (static_cast<int>(kept_masks_.size()) > params_.mask_backfill_frames) kept_masks_.erase(kept_masks_.begin());
+}
+
+void DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index) {
+  for (auto& [f, k] : kept_masks_) {
+    if (f >= index || k.warped.count(id)) continue;
+    const auto it = k.T_world_object.find(id);
+    if (it == k.T_world_object.end()) continue;
+    const cv::Mat mask = projectModelMask(points_object, k.T_world_camera.inverse() * it->second, rig_, 0.0,
+                                          std::max(1, params_.warp_stride / 2), 3);
+    k.warped[id] = true;
+    if (replaceObjectRegion(mask, id, &k.labels) > 0)
+      orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
   }
 }
 

@@ -4,6 +4,7 @@
 // keyframes and at the end (files replaced atomically). Thread-free.
 #pragma once
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +23,7 @@ class StereoDepth;
 class FrameLabeler;
 class StaticVoxelMap;
 class ObjectModel;
+struct Superpixels;
 
 struct DenseStageOptions {
   std::string output_dir;   // masks/, static_map.ply, objects/<id>/model.ply, scene/
@@ -53,6 +55,16 @@ class DenseStage {
   // region by its keyframe pixels moved with its pose.
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
+  // Keyframes: the photometric motion check of the superpixel labels against the frame
+  // motion_check_gap back. Returns the number of superpixels relabelled.
+  int motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
+                  std::vector<int>* sp_labels) const;
+  void remember(const FrameMsg& msg, cv::Mat grey);
+  // Keeps this frame's mask for the back-fill; notes objects with recovered earlier poses.
+  void keepMask(const FrameMsg& msg, const cv::Mat& labels);
+  // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
+  // a pose and was not yet warped; rewrites them.
+  void backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
   void warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
 
   StereoRig rig_;
@@ -68,6 +80,20 @@ class DenseStage {
     std::vector<Eigen::Vector3f> points_object;  // the object's keyframe pixels, object frame
   };
   std::map<int, KeyframeMask> keyframe_masks_;  // by object id
+  struct PastFrame {
+    cv::Mat grey;  // motionCheckImage
+    SE3 T_world_camera;
+    std::map<int, SE3> T_world_object;
+  };
+  std::deque<PastFrame> past_;
+  struct KeptMask {
+    cv::Mat labels;  // CV_32S, as written
+    SE3 T_world_camera;
+    std::map<int, SE3> T_world_object;  // objects with a pose there (recovered ones included)
+    std::map<int, bool> warped;         // object id -> its region came from a keyframe mask
+  };
+  std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
+  std::map<int, bool> backfill_pending_;          // objects with recovered poses awaiting a keyframe mask  // the last motion_check_gap frames, oldest first
   int keyframes_ = 0;
   long long last_fused_ = -1;
 };

@@ -158,6 +158,7 @@ struct ObjectBounds {
   int gt_id;
   double min_tracked;     // tracked_fraction
   double max_pos_rmse_m;  // position RMSE after the constant offset
+  double min_mask_iou;    // mean per-frame mask IoU
 };
 
 void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_deg,
@@ -185,7 +186,10 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
     const double tracked = o["tracked_fraction"].get<double>(), pos = o["pos_rmse_m"].get<double>();
     EXPECT_GE(tracked, b.min_tracked) << name << " object " << b.gt_id;
     EXPECT_LE(pos, b.max_pos_rmse_m) << name << " object " << b.gt_id;
-    std::printf("%s object %d: tracked %.3f, position RMSE %.3f m\n", name.c_str(), b.gt_id, tracked, pos);
+    const double iou = o["mask_iou_mean"].is_null() ? 0.0 : o["mask_iou_mean"].get<double>();
+    EXPECT_GE(iou, b.min_mask_iou) << name << " object " << b.gt_id;
+    std::printf("%s object %d: tracked %.3f, position RMSE %.3f m, mask IoU %.3f\n", name.c_str(), b.gt_id, tracked,
+                pos, iou);
   }
   if (!objects.empty()) {
     EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
@@ -210,10 +214,10 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
 // Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
 // driving (2) objects.
 TEST(OfflineEndToEnd, DevCorridorAccuracy) {
-  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.92, 0.06}, {2, 0.9, 0.02}});
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.92, 0.06, 0.76}, {2, 0.9, 0.02, 0.70}});
 }
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
-  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.8, 0.08}, {2, 0.92, 0.06}});
+  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.8, 0.08, 0.40}, {2, 0.92, 0.06, 0.70}});
 }
 
 }  // namespace

@@ -44,6 +44,17 @@ struct DenseParams {
   int projected_mask_splat = 1;          // minimum splat radius (px)
   int projected_mask_close = 7;          // morphological close kernel (px, odd; 1: off)
   int projected_mask_dilate = 5;         // then grown by this many px (silhouette tolerance, lets models grow)
+  // Motion check of keyframe labels (motion_check.h): each superpixel is moved into the frame
+  // motion_check_gap frames back under the static and every object's motion; a clearly better
+  // photometric fit of another model's motion relabels it.
+  bool motion_check = true;
+  int motion_check_gap = 3;              // frames back
+  int motion_check_stride = 2;           // pixel stride of the samples
+  double motion_check_truncate = 30.0;   // per-pixel grey-level difference cap
+  int motion_check_min_pixels = 12;      // samples a superpixel needs to be judged
+  double motion_check_ratio = 0.7;       // best cost < ratio * own cost ...
+  double motion_check_min_gain = 3.0;    // ... and lower by this many grey levels
+  int motion_check_region_px = 24;       // an object takes superpixels only this close to its box (px)
 
   // --- static background map ---
   double voxel_size = 0.025;             // metres
@@ -54,6 +65,11 @@ struct DenseParams {
   bool warp_keyframe_masks = true;
   int warp_max_age = 10;                 // keyframe masks older than this many frames are not used
   int warp_stride = 2;                   // every n-th keyframe pixel is warped
+  // An object found (or found again) later than it came into view: its first keyframe mask,
+  // moved with its recovered earlier poses, is added to the masks of the frames before (and
+  // of those since, not yet warped), which are written again. Masks of this many recent frames
+  // are kept for it (0: off).
+  int mask_backfill_frames = 24;
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)
@@ -67,7 +83,7 @@ struct DenseParams {
   double object_max_depth = 10.0;        // metres
   // Keyframe masks: an object's pixels farther than this outside the box of its points (its
   // labelled features now and its stored points, object frame) become static (0: off).
-  double object_extent_margin_m = 0.05;
+  double object_extent_margin_m = 0.10;  // 0.05 before the motion check (it now trims the spill)
   int object_label_border = 1;           // object pixels this close to another label are skipped
 
   // Reads "Dense.<name>" keys present in `node` (root of a settings file); reports every bad
