@@ -39,6 +39,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("projected_mask_dilate", &projected_mask_dilate);
   r.readBool("motion_check", &motion_check);
   r.readInt("motion_check_gap", &motion_check_gap);
+  r.readBool("motion_check_refine", &motion_check_refine);
   r.readInt("motion_check_stride", &motion_check_stride);
   r.readDouble("motion_check_truncate", &motion_check_truncate);
   r.readInt("motion_check_min_pixels", &motion_check_min_pixels);

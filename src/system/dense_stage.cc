@@ -130,7 +130,9 @@ int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::
       const cv::Rect box = cv::boundingRect(mine);
       if (box.empty()) continue;
       const cv::Rect region = cv::Rect(box.x - r, box.y - r, box.width + 2 * r, box.height + 2 * r) & image;
-      models.push_back({o.id, T_prev_world * it->second * o.T_world_object.inverse() * T_wc, region});
+      SE3 T = T_prev_world * it->second * o.T_world_object.inverse() * T_wc;
+      if (params_.motion_check_refine) T = refineMotionPhotometric(grey, depth, prev.grey, rig_, mine, T);
+      models.push_back({o.id, T, region});
     }
   }
   if (models.size() < 2) return 0;

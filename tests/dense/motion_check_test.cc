@@ -123,3 +123,20 @@ TEST(MotionCheck, LabelsWithoutAModelAreKept) {
 
 }  // namespace
 }  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(MotionCheck, PhotometricRefinementRecoversTheObjectsMotion) {
+  const Scene s;
+  cv::Mat mask(100, 200, CV_8U, cv::Scalar(0));
+  mask(cv::Rect(62, 32, 56, 36)).setTo(255);
+  SE3 start = SE3(Eigen::Translation3d(-0.05, 0.02, 0.0));  // 1.5 px and 1 px off
+  const SE3 T = refineMotionPhotometric(motionCheckImage(s.cur), s.depth, motionCheckImage(s.prev), s.rig, mask, start);
+  EXPECT_NEAR(T.translation().x(), -0.08, 0.005);
+  EXPECT_NEAR(T.translation().y(), 0.0, 0.005);
+  EXPECT_LT(rotationAngle(T.linear()) * 180 / M_PI, 0.5);
+}
+
+}  // namespace
+}  // namespace dymslam

@@ -49,6 +49,7 @@ struct DenseParams {
   // photometric fit of another model's motion relabels it.
   bool motion_check = true;
   int motion_check_gap = 3;              // frames back
+  bool motion_check_refine = true;       // each object's motion first refined by direct image alignment
   int motion_check_stride = 2;           // pixel stride of the samples
   double motion_check_truncate = 30.0;   // per-pixel grey-level difference cap
   int motion_check_min_pixels = 12;      // samples a superpixel needs to be judged
