@@ -322,6 +322,14 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     obj.last_seen = frame.index;
     if ((o.first_sight || o.reacquired) && params_.backfill_frames > 0)
       o.earlier = earlierPoses(obj, frame, feats, rig, o.first_sight ? std::nullopt : std::optional<std::uint64_t>(last_seen_before));
+    if (o.reacquired && obj.c_history.size() >= 3 && obj.c_history[obj.c_history.size() - 2].first == last_seen_before) {
+      // the velocity before the gap, over up to 5 earlier poses
+      const std::size_t n = obj.c_history.size();
+      const auto& [ia, Ta] = obj.c_history[n - 2];
+      const auto& [i0, T0] = obj.c_history[n >= 7 ? n - 7 : 0];
+      const Eigen::Vector3d v = (Ta.translation() - T0.translation()) / static_cast<double>(ia - i0);
+      fillGap(Ta, ia, v, frame.index, obj.T_wo, &o.earlier);
+    }
     if (frame.is_keyframe) o.has_extent = pointExtent(obj.points, &o.extent_min, &o.extent_max);  // for dense masks
     o.T_world_object = obj.T_wo;
     o.T_camera_object = obj.T_co;

@@ -258,6 +258,27 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
   }
 }
 
+void ObjectTracker::fillGap(const SE3& T_wo_last, std::uint64_t last, const Eigen::Vector3d& v_before,
+                            std::uint64_t now, const SE3& T_wo_now,
+                            std::vector<std::pair<std::uint64_t, SE3>>* earlier) const {
+  const std::uint64_t b = earlier->empty() ? now : earlier->front().first;
+  const SE3& T_b = earlier->empty() ? T_wo_now : earlier->front().second;
+  if (params_.gap_fill_frames <= 0 || b <= last + 1 || b - last - 1 > static_cast<std::uint64_t>(params_.gap_fill_frames))
+    return;
+  const Eigen::Vector3d v_gap = (T_b.translation() - T_wo_last.translation()) / static_cast<double>(b - last);
+  if ((v_gap - v_before).norm() > params_.gap_fill_max_velocity_change_m) return;  // it did not move on steadily
+  const Eigen::Quaterniond qa(T_wo_last.linear()), qb(T_b.linear());
+  std::vector<std::pair<std::uint64_t, SE3>> fill;
+  for (std::uint64_t j = last + 1; j < b; ++j) {
+    const double s = static_cast<double>(j - last) / static_cast<double>(b - last);
+    SE3 T = SE3::Identity();
+    T.linear() = qa.slerp(s, qb).toRotationMatrix();
+    T.translation() = (1 - s) * T_wo_last.translation() + s * T_b.translation();
+    fill.emplace_back(j, T);
+  }
+  earlier->insert(earlier->begin(), fill.begin(), fill.end());
+}
+
 // On first sight, or when seen again (back to the frame after it was last seen): the object's
 // points (its features in this frame, in its frame) are found in the recent samples of their
 // tracks; each earlier frame with enough of them gets the pose that aligns the points to those

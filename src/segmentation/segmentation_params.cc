@@ -48,6 +48,8 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readInt("backfill_frames", &backfill_frames);
+  r.readInt("gap_fill_frames", &gap_fill_frames);
+  r.readDouble("gap_fill_max_velocity_change_m", &gap_fill_max_velocity_change_m);
   r.readDouble("max_jump_m", &max_jump_m);
   r.readInt("object_ba_window", &object_ba_window);
   r.readDouble("depth_gate_m", &depth_gate_m);
@@ -108,6 +110,9 @@ Status SegmentationParams::check() const {
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");
+  need(gap_fill_frames >= 0 && gap_fill_frames <= 100, "Segmentation.gap_fill_frames must be in [0, 100]");
+  need(std::isfinite(gap_fill_max_velocity_change_m) && gap_fill_max_velocity_change_m >= 0,
+       "Segmentation.gap_fill_max_velocity_change_m must be >= 0");
   need(backfill_frames >= 0 && backfill_frames <= grow_window_frames,
        "Segmentation.backfill_frames must be in [0, grow_window_frames] (the track samples kept)");
   need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");

@@ -1,5 +1,6 @@
 // Object ids over a synthetic sequence (occlusion, a new object) and object poses.
 #include <map>
+#include <memory>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -161,6 +162,69 @@ TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
     }
   }
   EXPECT_TRUE(checked) << "the object was never confirmed";
+}
+
+// An object found again after a short occlusion: the frames it was hidden get poses
+// interpolated between its last pose and the new one (it moves steadily: near the truth).
+struct Refound {
+  bool found = false;
+  int frame = 0;
+  std::uint64_t last_seen = 0;
+  ObjectObservation obs;
+};
+Refound findAgain(test::SyntheticSequence& seq, const SegmentationParams& sp) {
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  Refound out;
+  for (int f = 0; f < 30; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+    for (const ObjectObservation& o : r.objects) {
+      if (!o.reacquired) {
+        out.last_seen = static_cast<std::uint64_t>(f);
+        continue;
+      }
+      out = {true, f, out.last_seen, o};
+      return out;
+    }
+  }
+  return out;
+}
+
+TEST(ObjectTracker, ShortGapIsFilledWhenTheObjectIsFoundAgain) {
+  auto make = [](test::SynthObject* b) {
+    auto seq = std::make_unique<test::SyntheticSequence>(11, 0.5);
+    seq->with_descriptors = true;
+    seq->addStatic(500);
+    *b = test::drivingBox(seq->rng(), 1, 80);
+    b->hidden_from = 10;
+    b->hidden_to = 14;
+    seq->addObject(*b);
+    return seq;
+  };
+  SegmentationParams sp;
+  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  test::SynthObject b;
+  auto seq = make(&b);
+  const Refound r = findAgain(*seq, sp);
+  ASSERT_TRUE(r.found) << "the object was never found again";
+  EXPECT_GE(r.frame, 15) << "found again after the occlusion";
+  const auto& e = r.obs.earlier;
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(e.front().first, r.last_seen + 1) << "the whole gap is filled";
+  EXPECT_EQ(e.back().first + 1, static_cast<std::uint64_t>(r.frame));
+  for (std::size_t k = 1; k < e.size(); ++k) EXPECT_EQ(e[k].first, e[k - 1].first + 1);
+  const SE3 X = b.pose(r.frame).inverse() * r.obs.T_world_object;
+  for (const auto& [idx, T] : e)
+    EXPECT_LT((T.translation() - (b.pose(static_cast<int>(idx)) * X).translation()).norm(), 0.15) << "frame " << idx;
+
+  // Without the fill no tracks cross the occlusion: the hidden frames stay without poses.
+  sp.gap_fill_frames = 0;
+  auto seq2 = make(&b);
+  const Refound r2 = findAgain(*seq2, sp);
+  ASSERT_TRUE(r2.found);
+  EXPECT_TRUE(r2.obs.earlier.empty() || r2.obs.earlier.front().first > r2.last_seen + 1);
 }
 
 }  // namespace

@@ -39,8 +39,8 @@ struct ObjectObservation {
   bool reacquired = false;                 // seen again after frames without it
   bool persisted = false;                  // no motion cluster this frame: kept by its labelled tracks
   // First sight or seen again: its poses in the frames before (since it was last seen),
-  // recovered from the recent samples of its feature tracks (oldest first; frame index,
-  // T_world_object).
+  // recovered from the recent samples of its feature tracks, and, seen again after a short
+  // gap, interpolated over the rest of the gap (oldest first; frame index, T_world_object).
   std::vector<std::pair<std::uint64_t, SE3>> earlier;
   // Keyframes only: extent of its stored points seen at least 3 times (object frame; 2nd to
   // 98th percentile per axis); has_extent false when it has fewer than 10 such points.
@@ -108,6 +108,12 @@ class ObjectTracker {
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
                                                           const std::vector<int>& feats, const StereoRig& rig,
                                                           std::optional<std::uint64_t> last_seen) const;
+  // Seen again after a gap: the frames between `last` (pose T_wo_last) and the first recovered
+  // earlier pose (or `now`) get poses interpolated between the two (slerp, linear), put in
+  // front of `earlier`, when there are at most gap_fill_frames of them and the velocity over
+  // the gap is within gap_fill_max_velocity_change_m of v_before (m/frame, before the gap).
+  void fillGap(const SE3& T_wo_last, std::uint64_t last, const Eigen::Vector3d& v_before, std::uint64_t now,
+               const SE3& T_wo_now, std::vector<std::pair<std::uint64_t, SE3>>* earlier) const;
 
   SegmentationParams params_;
   std::deque<Snapshot> history_;  // newest first

@@ -42,6 +42,8 @@ struct SegmentationParams {
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 10;     // smaller clusters never become objects
   int backfill_frames = 8;          // on first sight, poses of up to this many frames before (0: none; <= grow_window_frames)
+  int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
+  double gap_fill_max_velocity_change_m = 0.05;  // ... if its velocity over the gap is within this of before (m/frame)
   int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
   // Re-identification of a lost object by the predicted centroid of a new cluster.
   double reacquire_radius_m = 0.8;  // within this of the prediction
