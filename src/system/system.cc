@@ -1,10 +1,18 @@
 #include "dymslam/system/system.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "dense_stage.h"
 #include "dymslam/core/logging.h"
@@ -17,6 +25,22 @@
 #include "messages.h"
 
 namespace dymslam {
+
+namespace {
+// Raises the calling thread's nice value by `inc` (Linux: per thread); failures are ignored
+// (the thread runs at normal priority).
+void lowerThreadPriority(int inc) {
+#ifdef __linux__
+  if (inc <= 0) return;
+  const pid_t tid = static_cast<pid_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int cur = ::getpriority(PRIO_PROCESS, static_cast<id_t>(tid));
+  if (errno == 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(tid), std::min(19, cur + inc));
+#else
+  (void)inc;
+#endif
+}
+}  // namespace
 
 namespace {
 // A keyframe for local mapping: the labelled frame and (when segmentation runs) the objects
@@ -108,7 +132,11 @@ struct System::Impl {
       dopts.keyframe_gap = params.dense_keyframe_gap;
       if (writer) dense_stage = std::make_unique<DenseStage>(rig, params.dense_params, dopts, profiler);
       dense = std::make_unique<PipelineModule<FrameMsg, int>>(
-          "dense", [this](FrameMsg&& m) -> std::optional<int> {
+          "dense", [this, nice = params.dense_nice, niced = false](FrameMsg&& m) mutable -> std::optional<int> {
+            if (!niced) {  // background work: lower this thread's priority once, on its first frame
+              niced = true;
+              lowerThreadPriority(nice);
+            }
             if (dense_stage) dense_stage->process(m);
             return std::nullopt;
           },

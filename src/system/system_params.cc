@@ -25,6 +25,8 @@ Status SystemParams::load(const cv::FileNode& root) {
   if (save_maps_every_keyframes < 0) r.fail("save_maps_every_keyframes", "must be >= 0");
   r.readInt("dense_keyframe_gap", &dense_keyframe_gap);
   if (dense_keyframe_gap < 1) r.fail("dense_keyframe_gap", "must be >= 1");
+  r.readInt("dense_nice", &dense_nice);
+  if (dense_nice < 0 || dense_nice > 19) r.fail("dense_nice", "must be in [0, 19]");
   r.readInt("scene_every_frames", &scene_every_frames);
   if (scene_every_frames < 0) r.fail("scene_every_frames", "must be >= 0");
   errors = r.errors();

@@ -42,6 +42,8 @@ struct SystemParams {
   int save_maps_every_keyframes = 10;  // System.save_maps_every_keyframes (0: only at the end)
   int scene_every_frames = 0;      // System.scene_every_frames: scene/%06d.ply (0: off)
   int dense_keyframe_gap = 5;      // System.dense_keyframe_gap: frames between fused keyframes
+  int dense_nice = 5;              // System.dense_nice: the dense thread's nice increment (Linux; 0: none),
+                                   // so that tracking and segmentation get the cores first
   bool local_mapping = true;       // System.local_mapping: run the local-mapping (BA) stage
   // System.map_feedback: tracking takes the BA-refined points. Off by default: on the
   // dev sequences the tracker's own per-frame fusion of every observation is already
