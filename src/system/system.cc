@@ -132,8 +132,8 @@ struct System::Impl {
       dopts.keyframe_gap = params.dense_keyframe_gap;
       if (writer) dense_stage = std::make_unique<DenseStage>(rig, params.dense_params, dopts, profiler);
       dense = std::make_unique<PipelineModule<FrameMsg, int>>(
-          "dense", [this, nice = params.dense_nice, niced = false](FrameMsg&& m) mutable -> std::optional<int> {
-            if (!niced) {  // background work: lower this thread's priority once, on its first frame
+          "dense", [this, nice = options.sequential ? 0 : params.dense_nice, niced = false](FrameMsg&& m) mutable -> std::optional<int> {
+            if (!niced) {  // background work: lower this thread's priority once (threaded runs only)
               niced = true;
               lowerThreadPriority(nice);
             }
