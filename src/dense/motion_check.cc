@@ -86,7 +86,7 @@ struct AlignSample {
   float value;        // I_cur
 };
 
-// Mean Huber-free |difference| of the samples under T (landing ones only); n: how many landed.
+// Mean |difference| of the samples under T (landing ones only); n: how many landed.
 double meanDifference(const std::vector<AlignSample>& s, const cv::Mat& prev, const StereoRig& rig, const SE3& T,
                       int* n) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
@@ -193,7 +193,7 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
     ++nm;
   }
   if (nm == 0 || moved / nm > opt.max_shift_px) return T_start;
-  int n0 = 0, n1 = 0;
+  int n0 = 0, n1 = 0;  // landed samples (before is judged on those that land under the start)
   const double before = meanDifference(fine, grey_prev, rig, T_start, &n0);
   const double after = meanDifference(fine, grey_prev, rig, T, &n1);
   return (n1 >= opt.min_pixels && after < before) ? T : T_start;
@@ -210,12 +210,11 @@ int relabelByMotion(const Superpixels& sp, const std::vector<std::vector<float>>
     for (int m = 0; m < K; ++m)
       if (models[m].label == (*sp_labels)[s]) own = m;
     if (own < 0 || costs[s][own] < 0) continue;
-    const cv::Point2f c(sp.sp[s].x, sp.sp[s].y);
+    const cv::Point centre(static_cast<int>(sp.sp[s].x), static_cast<int>(sp.sp[s].y));
     int best = own;
     for (int m = 0; m < K; ++m) {
       if (m == own || costs[s][m] < 0) continue;
-      if (!models[m].region.empty() && !models[m].region.contains(cv::Point(static_cast<int>(c.x), static_cast<int>(c.y))))
-        continue;
+      if (!models[m].region.empty() && !models[m].region.contains(centre)) continue;
       if (costs[s][m] < costs[s][best]) best = m;
     }
     if (best == own) continue;

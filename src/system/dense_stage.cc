@@ -89,7 +89,7 @@ void DenseStage::process(const FrameMsg& msg) {
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
   if (keyframe && params_.motion_check) {
     ScopedTimer t(profiler_, "dense.motion_check");
-    if (motionCheck(msg, grey, depth, lab->superpixels, &lab->sp_labels) > 0)
+    if (motionCheck(msg, grey, depth, lab->superpixels, lab->labels, &lab->sp_labels) > 0)
       lab->labels = labelImage(lab->superpixels, lab->sp_labels);
   }
   if (params_.motion_check) remember(msg, grey);
@@ -112,7 +112,7 @@ void DenseStage::remember(const FrameMsg& msg, cv::Mat grey) {
 }
 
 int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
-                            std::vector<int>* sp_labels) const {
+                            const cv::Mat& labels, std::vector<int>* sp_labels) const {
   if (past_.empty() || depth.empty()) return 0;
   const PastFrame& prev = past_.front();
   const SE3 T_prev_world = prev.T_world_camera.inverse();
@@ -120,7 +120,6 @@ int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::
   std::vector<MotionModelWarp> models;
   models.push_back({0, T_prev_world * T_wc, cv::Rect()});
   if (msg.objects) {
-    const cv::Mat labels = labelImage(sp, *sp_labels);
     const cv::Rect image(0, 0, labels.cols, labels.rows);
     const int r = params_.motion_check_region_px;
     for (const auto& o : msg.objects->objects) {

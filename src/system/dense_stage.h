@@ -56,9 +56,10 @@ class DenseStage {
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
   // Keyframes: the photometric motion check of the superpixel labels against the frame
-  // motion_check_gap back. Returns the number of superpixels relabelled.
+  // motion_check_gap back (`labels`: the per-pixel image of `sp_labels`). Returns the number
+  // of superpixels relabelled.
   int motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
-                  std::vector<int>* sp_labels) const;
+                  const cv::Mat& labels, std::vector<int>* sp_labels) const;
   void remember(const FrameMsg& msg, cv::Mat grey);
   // Keeps this frame's mask for the back-fill; notes objects with recovered earlier poses.
   void keepMask(const FrameMsg& msg, const cv::Mat& labels);
