@@ -129,9 +129,11 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.motion_prior_rot_deg = -2;
   q.backfill_frames = q.grow_window_frames + 1;  // more frames than the track samples kept
   q.persist_min_turn_deg = -1;
+  q.gap_fill_frames = -1;
+  q.gap_fill_max_velocity_change_m = -0.1;
   const Status c = q.check();
   for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames",
-                          "persist_min_turn_deg"})
+                          "persist_min_turn_deg", "gap_fill_frames", "gap_fill_max_velocity_change_m"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 
