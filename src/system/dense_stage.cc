@@ -69,13 +69,15 @@ void DenseStage::process(const FrameMsg& msg) {
     if (!d) throw std::runtime_error("dense stereo: " + d.message());
     depth = d->depth;
   }
-  if (params_.mask_backfill_frames > 0 && msg.objects) {
+  if (msg.objects) {  // poses recovered for earlier frames: for the back-fill and the motion check
     for (const auto& o : msg.objects->objects) {
       if (o.earlier.empty()) continue;
-      backfill_pending_[o.id] = true;
+      if (params_.mask_backfill_frames > 0) backfill_pending_[o.id] = true;
       for (const auto& [idx, T_wo] : o.earlier) {
         auto it = kept_masks_.find(idx);
         if (it != kept_masks_.end()) it->second.T_world_object[o.id] = T_wo;
+        for (PastFrame& p : past_)
+          if (p.index == idx) p.T_world_object[o.id] = T_wo;
       }
     }
   }
@@ -103,6 +105,7 @@ void DenseStage::process(const FrameMsg& msg) {
 
 void DenseStage::remember(const FrameMsg& msg, cv::Mat grey) {
   PastFrame p;
+  p.index = msg.index;
   p.grey = std::move(grey);
   p.T_world_camera = msg.frame->T_world_camera;
   if (msg.objects)

@@ -82,6 +82,7 @@ class DenseStage {
   };
   std::map<int, KeyframeMask> keyframe_masks_;  // by object id
   struct PastFrame {
+    std::uint64_t index = 0;
     cv::Mat grey;  // motionCheckImage
     SE3 T_world_camera;
     std::map<int, SE3> T_world_object;
