@@ -72,7 +72,7 @@ void DenseStage::process(const FrameMsg& msg) {
   if (msg.objects) {  // poses recovered for earlier frames: for the back-fill and the motion check
     for (const auto& o : msg.objects->objects) {
       if (o.earlier.empty()) continue;
-      if (params_.mask_backfill_frames > 0) backfill_pending_[o.id] = true;
+      if (params_.mask_backfill_frames > 0) backfill_pending_.insert(o.id);
       for (const auto& [idx, T_wo] : o.earlier) {
         auto it = kept_masks_.find(idx);
         if (it != kept_masks_.end()) it->second.T_world_object[o.id] = T_wo;
@@ -96,9 +96,10 @@ void DenseStage::process(const FrameMsg& msg) {
   }
   if (params_.motion_check) remember(msg, grey);
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
-  if (params_.warp_keyframe_masks) warpKeyframeMasks(msg, keyframe, depth, &lab->labels);
+  const std::set<int> warped =
+      params_.warp_keyframe_masks ? warpKeyframeMasks(msg, keyframe, depth, &lab->labels) : std::set<int>{};
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
-  if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels);
+  if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels, warped);
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);
   if (options_.scene_every_frames > 0 && msg.index % options_.scene_every_frames == 0) writeScene(msg);
 }
@@ -173,8 +174,14 @@ void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, 
   }
 }
 
-void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels) {
-  if (!msg.objects) return;
+cv::Mat DenseStage::warpedMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object) const {
+  return projectModelMask(points_object, T_camera_object, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
+}
+
+std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth,
+                                            cv::Mat* labels) {
+  std::set<int> warped;
+  if (!msg.objects) return warped;
   const SE3 T_cw = msg.frame->T_world_camera.inverse();
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
@@ -182,31 +189,29 @@ void DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv:
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
-      if (backfill_pending_.erase(o.id) && !km.points_object.empty()) backfillMasks(o.id, km.points_object, msg.index);
+      const bool pending = backfill_pending_.erase(o.id) > 0;
+      if (km.points_object.empty()) continue;
+      warped.insert(o.id);
+      if (pending) backfillMasks(o.id, km.points_object, msg.index);
       continue;
     }
     const auto it = keyframe_masks_.find(o.id);
     if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
         msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
       continue;
-    const cv::Mat mask = projectModelMask(it->second.points_object, T_co, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
-    replaceObjectRegion(mask, o.id, labels);
+    replaceObjectRegion(warpedMask(it->second.points_object, T_co), o.id, labels);
+    warped.insert(o.id);
   }
+  return warped;
 }
 
-void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels) {
+void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped) {
   KeptMask& k = kept_masks_[msg.index];
   k.labels = labels;
   k.T_world_camera = msg.frame->T_world_camera;
-  if (msg.objects) {
-    for (const auto& o : msg.objects->objects) {
-      k.T_world_object[o.id] = o.T_world_object;
-      const auto it = keyframe_masks_.find(o.id);
-      if (params_.warp_keyframe_masks && it != keyframe_masks_.end() && !it->second.points_object.empty() &&
-          msg.index <= it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
-        k.warped[o.id] = true;
-    }
-  }
+  k.warped = warped;
+  if (msg.objects)
+    for (const auto& o : msg.objects->objects) k.T_world_object[o.id] = o.T_world_object;
   while (static_cast<int>(kept_masks_.size()) > params_.mask_backfill_frames) kept_masks_.erase(kept_masks_.begin());
 }
 
@@ -215,10 +220,8 @@ void DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& point
     if (f >= index || k.warped.count(id)) continue;
     const auto it = k.T_world_object.find(id);
     if (it == k.T_world_object.end()) continue;
-    const cv::Mat mask = projectModelMask(points_object, k.T_world_camera.inverse() * it->second, rig_, 0.0,
-                                          std::max(1, params_.warp_stride / 2), 3);
-    k.warped[id] = true;
-    if (replaceObjectRegion(mask, id, &k.labels) > 0)
+    k.warped.insert(id);
+    if (replaceObjectRegion(warpedMask(points_object, k.T_world_camera.inverse() * it->second), id, &k.labels) > 0)
       orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
   }
 }

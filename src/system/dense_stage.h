@@ -6,6 +6,7 @@
 
 #include <deque>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,8 +52,6 @@ class DenseStage {
   void fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const cv::Mat& labels);
   std::map<int, cv::Mat> projectedMasks(const FrameMsg& msg) const;
   void writeScene(const FrameMsg& msg);
-  // Keyframe: keeps each object's labelled pixels; other frames: replaces each object's
-  // region by its keyframe pixels moved with its pose.
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
   // Keyframes: the photometric motion check of the superpixel labels against the frame
@@ -61,12 +60,18 @@ class DenseStage {
   int motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
                   const cv::Mat& labels, std::vector<int>* sp_labels) const;
   void remember(const FrameMsg& msg, cv::Mat grey);
-  // Keeps this frame's mask for the back-fill; notes objects with recovered earlier poses.
-  void keepMask(const FrameMsg& msg, const cv::Mat& labels);
+  // Keeps this frame's mask for the back-fill (`warped`: the objects whose region in it came
+  // from a keyframe mask).
+  void keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped);
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
   // a pose and was not yet warped; rewrites them.
   void backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
-  void warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
+  // Keyframe points of an object moved into a frame: its mask there.
+  cv::Mat warpedMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object) const;
+  // Keyframe: keeps each object's labelled pixels (and back-fills earlier masks); other frames:
+  // replaces each object's region by its keyframe pixels moved with its pose. Returns the
+  // objects whose region now comes from a keyframe mask.
+  std::set<int> warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
 
   StereoRig rig_;
   DenseParams params_;
@@ -87,15 +92,15 @@ class DenseStage {
     SE3 T_world_camera;
     std::map<int, SE3> T_world_object;
   };
-  std::deque<PastFrame> past_;
+  std::deque<PastFrame> past_;  // the last motion_check_gap frames, oldest first
   struct KeptMask {
     cv::Mat labels;  // CV_32S, as written
     SE3 T_world_camera;
     std::map<int, SE3> T_world_object;  // objects with a pose there (recovered ones included)
-    std::map<int, bool> warped;         // object id -> its region came from a keyframe mask
+    std::set<int> warped;               // objects whose region came from a keyframe mask
   };
   std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
-  std::map<int, bool> backfill_pending_;          // objects with recovered poses awaiting a keyframe mask  // the last motion_check_gap frames, oldest first
+  std::set<int> backfill_pending_;                // objects with recovered poses awaiting a keyframe mask
   int keyframes_ = 0;
   long long last_fused_ = -1;
 };
