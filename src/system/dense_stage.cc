@@ -189,10 +189,9 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
-      const bool pending = backfill_pending_.erase(o.id) > 0;
-      if (km.points_object.empty()) continue;
+      if (km.points_object.empty()) continue;  // the back-fill waits for a keyframe with pixels of it
       warped.insert(o.id);
-      if (pending) backfillMasks(o.id, km.points_object, msg.index);
+      if (backfill_pending_.erase(o.id)) backfillMasks(o.id, km.points_object, msg.index);
       continue;
     }
     const auto it = keyframe_masks_.find(o.id);
