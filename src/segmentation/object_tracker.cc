@@ -204,6 +204,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     }
 
   // Poses of the objects seen in this frame.
+  std::unordered_set<int> unreported;  // ids seen but not shown yet (they have not moved)
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     ObjectState& obj = objects_[k];
     const bool has_cluster = !obj_clusters[k].empty();
@@ -335,7 +336,8 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.T_camera_object = obj.T_co;
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());
     o.features = std::move(feats);
-    out.objects.push_back(std::move(o));
+    if (reportWhenMoved(&obj, frame, &o)) out.objects.push_back(std::move(o));
+    else unreported.insert(obj.id);
   }
   std::sort(out.objects.begin(), out.objects.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 
@@ -361,7 +363,45 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   camera_poses_[frame.index] = frame.T_world_camera;
   recordTracks(frame);
   while (camera_poses_.size() > 40) camera_poses_.erase(camera_poses_.begin());
+  // Objects not reported yet keep their labels here (votes, sticky tracks), not in the output.
+  if (!unreported.empty()) {
+    for (int& l : out.feature_labels)
+      if (l > 0 && unreported.count(l)) l = -1;
+    for (auto it = out.track_labels.begin(); it != out.track_labels.end();)
+      it = it->second > 0 && unreported.count(it->second) ? out.track_labels.erase(it) : std::next(it);
+  }
   return out;
+}
+
+bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const {
+  if (obj->reported) return true;
+  if (o->first_sight) obj->T_wo_first = o->earlier.empty() ? o->T_world_object : o->earlier.front().second;
+  // How far its points moved since the first pose: median over its features of this frame.
+  const SE3 back = obj->T_wo_first * o->T_world_object.inverse();  // world now -> world at the first pose
+  std::vector<double> d;
+  for (int i : o->features) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
+    const Eigen::Vector3d p = frame.T_world_camera * f.p_cur;
+    d.push_back((back * p - p).norm());
+  }
+  bool moved = params_.report_min_motion_m <= 0;
+  if (!moved && !d.empty()) {
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    moved = d[d.size() / 2] >= params_.report_min_motion_m;
+  }
+  for (const auto& e : o->earlier) obj->held.push_back(e);
+  if (!moved) {
+    obj->held.emplace_back(frame.index, o->T_world_object);
+    while (static_cast<int>(obj->held.size()) > params_.report_max_held_frames) obj->held.pop_front();
+    return false;
+  }
+  obj->reported = true;
+  o->earlier.assign(obj->held.begin(), obj->held.end());
+  obj->held.clear();
+  o->first_sight = true;
+  o->reacquired = false;
+  return true;
 }
 
 }  // namespace dymslam

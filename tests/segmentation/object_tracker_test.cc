@@ -1,4 +1,5 @@
 // Object ids over a synthetic sequence (occlusion, a new object) and object poses.
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <set>
@@ -162,6 +163,65 @@ TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
     }
   }
   EXPECT_TRUE(checked) << "the object was never confirmed";
+}
+
+// A region that moves against the static world from frame to frame but goes nowhere (here
+// a jitter of +-2 cm: 4.7 px per frame at 3 m; on real images reflections or a repeated
+// texture do this) is not reported; a moving object is, with the poses held back.
+TEST(ObjectTracker, ObjectIsReportedOnlyOnceItHasMoved) {
+  struct Run {
+    std::map<int, int> frames_of_gt;  // gt id -> frames reported (held-back poses included)
+    int jitter_clusters = 0;          // frames where the jittering region was a motion cluster
+    int jitter_labelled = 0;          // its features given an object id in the output
+    int unlabelled_object_features = 0;
+  };
+  auto run = [](const SegmentationParams& p) {
+    test::SyntheticSequence seq(31, 0.3);
+    seq.addStatic(500);
+    test::SynthObject still;
+    still.id = 1;
+    still.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.5);
+    still.T_wo0 = test::makePose(0, Eigen::Vector3d(1.2, -0.3, 2.5));
+    still.jitter_m = 0.015;
+    seq.addObject(still);
+    seq.addObject(test::drivingBox(seq.rng(), 2, 60));
+    MotionSegmenter seg(p);
+    ObjectTracker tracker(p);
+    const StereoRig rig = test::devRig();
+    Run out;
+    for (int f = 0; f < 20; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      const SegmentationResult s = seg.segment(sf.frame, rig);
+      for (const MotionCluster& c : s.clusters)
+        if (c.label > 0 && std::count_if(c.features.begin(), c.features.end(), [&](int i) { return sf.gt_label[i] == 1; }) >= 10) {
+          ++out.jitter_clusters;
+          break;
+        }
+      const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+      for (const ObjectObservation& o : r.objects) {
+        std::map<int, int> c;
+        for (int i : o.features) ++c[sf.gt_label[i]];
+        const int gt = std::max_element(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+        out.frames_of_gt[gt] += 1 + static_cast<int>(o.earlier.size());
+        for (int i : o.features) out.unlabelled_object_features += r.feature_labels[i] != o.id;
+      }
+      for (std::size_t i = 0; i < sf.gt_label.size(); ++i) out.jitter_labelled += sf.gt_label[i] == 1 && r.feature_labels[i] > 0;
+    }
+    return out;
+  };
+  SegmentationParams sp;
+  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  const Run with = run(sp);
+  EXPECT_GE(with.jitter_clusters, 10) << "the jitter must be segmented as a motion for the test to mean anything";
+  EXPECT_EQ(with.frames_of_gt.count(1), 0u) << "the jittering region was reported as an object";
+  EXPECT_EQ(with.jitter_labelled, 0);
+  ASSERT_TRUE(with.frames_of_gt.count(2));
+  EXPECT_GE(with.frames_of_gt.at(2), 17) << "the moving object's frames, held-back ones included";
+  EXPECT_EQ(with.unlabelled_object_features, 0);
+  // Without the rule the jittering region is an object.
+  sp.report_min_motion_m = 0;
+  const Run without = run(sp);
+  EXPECT_GT(without.frames_of_gt.count(1) ? without.frames_of_gt.at(1) : 0, 5);
 }
 
 // An object found again after a short occlusion: the frames it was hidden get poses

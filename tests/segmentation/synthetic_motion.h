@@ -33,9 +33,11 @@ struct SynthObject {
   double yaw_rate = 0;                   // rad per frame about the object's y axis
   int first_frame = 0, last_frame = 1 << 30;
   int hidden_from = -1, hidden_to = -1;  // occluded frames [from, to]
+  double jitter_m = 0;                   // shifted along world x by +jitter / -jitter in alternate frames
   SE3 pose(int f) const {
     SE3 T = T_wo0;
     T.translation() += velocity * f;
+    T.translation().x() += f % 2 ? jitter_m : -jitter_m;
     T.linear() = T_wo0.linear() * Eigen::AngleAxisd(yaw_rate * f, Eigen::Vector3d::UnitY()).toRotationMatrix();
     return T;
   }

@@ -79,6 +79,9 @@ class ObjectTracker {
     ObjectPoints points;  // by track id
     std::deque<ObjectWindowFrame> window;  // recent frames for the object's local BA
     std::deque<std::pair<std::uint64_t, SE3>> T_co_history;  // recent camera-relative poses (newest last)
+    bool reported = false;  // it has moved (report_min_*) and is in the output
+    SE3 T_wo_first = SE3::Identity();                     // its first pose
+    std::deque<std::pair<std::uint64_t, SE3>> held;       // its poses not reported yet (oldest first)
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -103,6 +106,11 @@ class ObjectTracker {
   void growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
                     const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
   void recordTracks(const TrackedFrame& frame);
+  // Whether `o` goes into the output: once the object's points (its features of this
+  // frame) have moved report_min_motion_m (median) from where its first pose put them; the
+  // frame that shows it also carries the poses held back before (in o->earlier, as a first
+  // sight).
+  bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const;
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
