@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -222,6 +223,51 @@ TEST(ObjectTracker, ObjectIsReportedOnlyOnceItHasMoved) {
   sp.report_min_motion_m = 0;
   const Run without = run(sp);
   EXPECT_GT(without.frames_of_gt.count(1) ? without.frames_of_gt.at(1) : 0, 5);
+}
+
+// A motion cluster of the object with a wrong motion (a few features, some of the
+// background): its stored points still give the right pose, near the object's own
+// constant-velocity prediction, and that pose is kept (it used to be rejected as a jump
+// from the cluster's prediction, which then stood).
+TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
+  test::SyntheticSequence seq(41, 0.3);
+  seq.addStatic(500);
+  const test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
+  seq.addObject(a);
+  SegmentationParams sp;
+  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  std::optional<SE3> X;  // estimate = truth * X
+  double err_at_bad = -1, max_err_after = 0;
+  int id = -1, tracked_after = 0;
+  const int bad = 12;
+  for (int f = 0; f < 18; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    SegmentationResult s = seg.segment(sf.frame, rig);
+    if (f == bad)
+      for (MotionCluster& c : s.clusters)
+        if (c.label > 0) c.T_cur_prev.translation() += Eigen::Vector3d(0.1, 0, -0.4);  // 40 cm off in depth
+    const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+    for (const ObjectObservation& o : r.objects) {
+      if (id < 0) id = o.id;
+      if (o.id != id) continue;
+      if (f == bad - 1) X = a.pose(f).inverse() * o.T_world_object;
+      if (!X) continue;
+      const double e = ((a.pose(f) * *X).translation() - o.T_world_object.translation()).norm();
+      if (f == bad) err_at_bad = e;
+      if (f > bad) {
+        ++tracked_after;
+        max_err_after = std::max(max_err_after, e);
+      }
+    }
+  }
+  ASSERT_TRUE(X.has_value()) << "the object was not tracked before the bad frame";
+  EXPECT_GE(err_at_bad, 0) << "not tracked in the bad frame";
+  EXPECT_LT(err_at_bad, 0.1) << "the wrong cluster motion moved the object";
+  EXPECT_EQ(tracked_after, 5);
+  EXPECT_LT(max_err_after, 0.1);
 }
 
 // An object found again after a short occlusion: the frames it was hidden get poses
