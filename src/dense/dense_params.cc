@@ -53,6 +53,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readBool("warp_keyframe_masks", &warp_keyframe_masks);
   r.readInt("warp_max_age", &warp_max_age);
   r.readInt("warp_stride", &warp_stride);
+  r.readDouble("warp_occlusion_margin_m", &warp_occlusion_margin_m);
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
@@ -114,6 +115,8 @@ Status DenseParams::check() const {
        "Dense.projected_mask_fill_depth_m must be >= 0");
   need(warp_max_age >= 1 && warp_max_age <= 100, "Dense.warp_max_age must be in [1, 100]");
   need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
+  need(std::isfinite(warp_occlusion_margin_m) && warp_occlusion_margin_m >= 0,
+       "Dense.warp_occlusion_margin_m must be >= 0 (0: off)");
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");

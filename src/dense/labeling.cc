@@ -103,6 +103,56 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
   return mask;
 }
 
+cv::Mat projectDepth(const std::vector<Eigen::Vector3f>& points, const SE3& T_camera_points, const StereoRig& rig,
+                     int splat) {
+  cv::Mat z(rig.height, rig.width, CV_32F, cv::Scalar(0));
+  const Eigen::Matrix3f R = T_camera_points.linear().cast<float>();
+  const Eigen::Vector3f t = T_camera_points.translation().cast<float>();
+  const float fx = rig.fx, fy = rig.fy, cx = rig.cx, cy = rig.cy;
+  for (const Eigen::Vector3f& q : points) {
+    const Eigen::Vector3f p = R * q + t;
+    if (p.z() < 0.05f) continue;
+    const int iu = static_cast<int>(std::lround(fx * p.x() / p.z() + cx));
+    const int iv = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
+    if (iu < -splat || iu >= rig.width + splat || iv < -splat || iv >= rig.height + splat) continue;
+    for (int y = std::max(0, iv - splat); y <= std::min(rig.height - 1, iv + splat); ++y) {
+      float* row = z.ptr<float>(y);
+      for (int x = std::max(0, iu - splat); x <= std::min(rig.width - 1, iu + splat); ++x)
+        if (!(row[x] > 0) || p.z() < row[x]) row[x] = p.z();
+    }
+  }
+  return z;
+}
+
+int removeOccluded(const cv::Mat& occluder, const cv::Mat& object, double margin, cv::Mat* mask) {
+  if (occluder.empty() || occluder.size() != mask->size() || object.size() != mask->size()) return 0;
+  std::vector<float> zs;
+  for (int y = 0; y < mask->rows; ++y) {
+    const std::uint8_t* m = mask->ptr<std::uint8_t>(y);
+    const float* o = object.ptr<float>(y);
+    for (int x = 0; x < mask->cols; ++x)
+      if (m[x] && o[x] > 0) zs.push_back(o[x]);
+  }
+  if (zs.empty()) return 0;
+  std::nth_element(zs.begin(), zs.begin() + zs.size() / 2, zs.end());
+  const float median = zs[zs.size() / 2], mg = static_cast<float>(margin);
+  int removed = 0;
+  for (int y = 0; y < mask->rows; ++y) {
+    std::uint8_t* m = mask->ptr<std::uint8_t>(y);
+    const float* o = object.ptr<float>(y);
+    const float* c = occluder.ptr<float>(y);
+    for (int x = 0; x < mask->cols; ++x) {
+      if (!m[x] || !(c[x] > 0)) continue;
+      const float zo = o[x] > 0 ? o[x] : median;
+      if (c[x] < zo - mg) {
+        m[x] = 0;
+        ++removed;
+      }
+    }
+  }
+  return removed;
+}
+
 std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
                                                       const SE3& T_object_camera, const StereoRig& rig, int stride) {
   std::vector<Eigen::Vector3f> out;

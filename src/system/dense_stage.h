@@ -81,6 +81,7 @@ class DenseStage {
   std::unique_ptr<FrameLabeler> labeler_;
   std::unique_ptr<StaticVoxelMap> static_map_;
   std::map<int, std::unique_ptr<ObjectModel>> models_;
+  std::vector<Eigen::Vector3f> static_points_;  // the last keyframe's static pixels with depth (world)
   struct KeyframeMask {
     std::uint64_t index = 0;
     std::vector<Eigen::Vector3f> points_object;  // the object's keyframe pixels, object frame

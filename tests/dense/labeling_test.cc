@@ -162,6 +162,41 @@ TEST(Labels, ProjectModelMaskCoversTheModel) {
 }
 
 }  // namespace
+// The object's warped mask behind a static surface nearer than it: those pixels leave the
+// mask; where the static surface is behind it (or there is none), they stay.
+TEST(Labels, WarpedMaskLosesThePixelsBehindANearerStaticSurface) {
+  const StereoRig rig = smallRig();
+  // Object: a 0.4 x 0.4 m square 3 m away (u 92.8..106.2, v 42.8..56.2). Static: a post
+  // 6 cm wide at 2 m in front of its left part (u 91..94), and a wall at 5 m behind its right
+  // part (u >= 99.5).
+  std::vector<Eigen::Vector3f> obj, stat;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j) obj.emplace_back(-0.2f + 0.01f * i, -0.2f + 0.01f * j, 0.f);
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 40; ++j) stat.emplace_back(-0.17f + 0.003f * i, -0.2f + 0.01f * j, 2.f);
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 60; ++j) stat.emplace_back(0.f + 0.01f * i, -0.3f + 0.01f * j, 5.f);
+  SE3 T_co = SE3::Identity();
+  T_co.translation() = Eigen::Vector3d(0, 0, 3);
+  cv::Mat mask = projectModelMask(obj, T_co, rig, 0.01, 1, 3);
+  const cv::Mat z_obj = projectDepth(obj, T_co, rig, 1), z_static = projectDepth(stat, SE3::Identity(), rig, 1);
+  EXPECT_NEAR(z_obj.at<float>(50, 100), 3.f, 1e-4);
+  EXPECT_NEAR(z_static.at<float>(50, 93), 2.f, 1e-4);   // the post
+  EXPECT_NEAR(z_static.at<float>(50, 104), 5.f, 1e-4);  // the wall
+  ASSERT_EQ(mask.at<std::uint8_t>(50, 94), 255);
+  const int before = cv::countNonZero(mask);
+  const int removed = removeOccluded(z_static, z_obj, 0.3, &mask);
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 94), 0) << "behind the post";
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 104), 255) << "in front of the wall";
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 97), 255) << "no static surface there";
+  EXPECT_EQ(before - cv::countNonZero(mask), removed);
+  EXPECT_GT(removed, 2 * 12);   // about 3 x 14 px
+  EXPECT_LT(removed, 5 * 16);
+  // A margin beyond the gap (1 m) keeps everything.
+  cv::Mat again = projectModelMask(obj, T_co, rig, 0.01, 1, 3);
+  EXPECT_EQ(removeOccluded(z_static, z_obj, 1.5, &again), 0);
+}
+
 TEST(Labels, FillGivesStaticSuperpixelsInsideTheMaskAtTheObjectsDepth) {
   Superpixels sp = strip(5);
   const float z[5] = {2.0f, 2.05f, 5.0f, 2.02f, 0.f};  // sp 4 without depth

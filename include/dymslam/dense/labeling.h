@@ -49,6 +49,15 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
 std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
                                                       const SE3& T_object_camera, const StereoRig& rig, int stride);
 
+// Depth image (CV_32F, metres, 0 = none) of points (frame P) seen from the camera,
+// T_camera_points * p: the nearest point per pixel, each splatted over (2 splat + 1)^2 px.
+cv::Mat projectDepth(const std::vector<Eigen::Vector3f>& points, const SE3& T_camera_points, const StereoRig& rig,
+                     int splat);
+// Pixels of `mask` (CV_8U, 255 inside) where `occluder` depth (CV_32F, 0 = none) lies more than
+// `margin` m in front of the object there (`object` depth, CV_32F; pixels without it use the
+// object's median depth) leave the mask: the object moved behind something. Returns the number
+// of pixels removed.
+int removeOccluded(const cv::Mat& occluder, const cv::Mat& object, double margin, cv::Mat* mask);
 // Replaces object `label`'s region in `labels` (CV_32S) by `mask` (CV_8U, 255 inside): its
 // pixels outside the mask become static (0), static pixels inside become `label` (pixels of
 // other objects are kept). Returns the number of pixels changed.
