@@ -104,8 +104,10 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
 }
 
 cv::Mat projectDepth(const std::vector<Eigen::Vector3f>& points, const SE3& T_camera_points, const StereoRig& rig,
-                     int splat) {
+                     int splat, cv::Rect roi) {
   cv::Mat z(rig.height, rig.width, CV_32F, cv::Scalar(0));
+  roi = roi.area() > 0 ? roi & cv::Rect(0, 0, rig.width, rig.height) : cv::Rect(0, 0, rig.width, rig.height);
+  if (roi.area() <= 0) return z;
   const Eigen::Matrix3f R = T_camera_points.linear().cast<float>();
   const Eigen::Vector3f t = T_camera_points.translation().cast<float>();
   const float fx = rig.fx, fy = rig.fy, cx = rig.cx, cy = rig.cy;
@@ -114,10 +116,11 @@ cv::Mat projectDepth(const std::vector<Eigen::Vector3f>& points, const SE3& T_ca
     if (p.z() < 0.05f) continue;
     const int iu = static_cast<int>(std::lround(fx * p.x() / p.z() + cx));
     const int iv = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
-    if (iu < -splat || iu >= rig.width + splat || iv < -splat || iv >= rig.height + splat) continue;
-    for (int y = std::max(0, iv - splat); y <= std::min(rig.height - 1, iv + splat); ++y) {
+    if (iu < roi.x - splat || iu >= roi.x + roi.width + splat || iv < roi.y - splat || iv >= roi.y + roi.height + splat)
+      continue;
+    for (int y = std::max(roi.y, iv - splat); y <= std::min(roi.y + roi.height - 1, iv + splat); ++y) {
       float* row = z.ptr<float>(y);
-      for (int x = std::max(0, iu - splat); x <= std::min(rig.width - 1, iu + splat); ++x)
+      for (int x = std::max(roi.x, iu - splat); x <= std::min(roi.x + roi.width - 1, iu + splat); ++x)
         if (!(row[x] > 0) || p.z() < row[x]) row[x] = p.z();
     }
   }

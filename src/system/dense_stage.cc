@@ -186,9 +186,6 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   const bool occlusion = params_.warp_occlusion_margin_m > 0;
   if (keyframe && occlusion)
     static_points_ = labelPixelsInObjectFrame(*labels, depth, 0, msg.frame->T_world_camera, rig_, params_.warp_stride);
-  cv::Mat static_depth;  // that surface seen from this frame (non-keyframes)
-  if (!keyframe && occlusion && !static_points_.empty())
-    static_depth = projectDepth(static_points_, T_cw, rig_, params_.warp_stride / 2);
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
     if (keyframe) {
@@ -205,9 +202,12 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
         msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
       continue;
     cv::Mat mask = warpedMask(it->second.points_object, T_co);
-    if (!static_depth.empty())
-      removeOccluded(static_depth, projectDepth(it->second.points_object, T_co, rig_, params_.warp_stride / 2),
-                     params_.warp_occlusion_margin_m, &mask);
+    const cv::Rect box = cv::boundingRect(mask);
+    if (occlusion && !static_points_.empty() && box.area() > 0) {  // that surface seen from this frame
+      const int splat = params_.warp_stride / 2;
+      removeOccluded(projectDepth(static_points_, T_cw, rig_, splat, box),
+                     projectDepth(it->second.points_object, T_co, rig_, splat, box), params_.warp_occlusion_margin_m, &mask);
+    }
     replaceObjectRegion(mask, o.id, labels);
     warped.insert(o.id);
   }

@@ -50,9 +50,10 @@ std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, con
                                                       const SE3& T_object_camera, const StereoRig& rig, int stride);
 
 // Depth image (CV_32F, metres, 0 = none) of points (frame P) seen from the camera,
-// T_camera_points * p: the nearest point per pixel, each splatted over (2 splat + 1)^2 px.
+// T_camera_points * p: the nearest point per pixel, each splatted over (2 splat + 1)^2 px;
+// with a non-empty `roi`, only inside it (0 elsewhere).
 cv::Mat projectDepth(const std::vector<Eigen::Vector3f>& points, const SE3& T_camera_points, const StereoRig& rig,
-                     int splat);
+                     int splat, cv::Rect roi = cv::Rect());
 // Pixels of `mask` (CV_8U, 255 inside) where `occluder` depth (CV_32F, 0 = none) lies more than
 // `margin` m in front of the object there (`object` depth, CV_32F; pixels without it use the
 // object's median depth) leave the mask: the object moved behind something. Returns the number
