@@ -375,7 +375,11 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
 
 bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const {
   if (obj->reported) return true;
-  if (o->first_sight) obj->T_wo_first = o->earlier.empty() ? o->T_world_object : o->earlier.front().second;
+  if (obj->static_region) return false;
+  if (o->first_sight) {
+    obj->T_wo_first = o->earlier.empty() ? o->T_world_object : o->earlier.front().second;
+    obj->first_index = o->earlier.empty() ? frame.index : o->earlier.front().first;
+  }
   // How far its points moved since the first pose: median over its features of this frame.
   const SE3 back = obj->T_wo_first * o->T_world_object.inverse();  // world now -> world at the first pose
   std::vector<double> d;
@@ -393,7 +397,10 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   for (const auto& e : o->earlier) obj->held.push_back(e);
   if (!moved) {
     obj->held.emplace_back(frame.index, o->T_world_object);
-    while (static_cast<int>(obj->held.size()) > params_.report_max_held_frames) obj->held.pop_front();
+    if (frame.index >= obj->first_index + static_cast<std::uint64_t>(params_.report_max_held_frames)) {
+      obj->static_region = true;  // it went nowhere for that long: never an object
+      obj->held.clear();
+    }
     return false;
   }
   obj->reported = true;

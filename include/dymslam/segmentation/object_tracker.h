@@ -82,6 +82,8 @@ class ObjectTracker {
     bool reported = false;  // it has moved (report_min_*) and is in the output
     SE3 T_wo_first = SE3::Identity();                     // its first pose
     std::deque<std::pair<std::uint64_t, SE3>> held;       // its poses not reported yet (oldest first)
+    std::uint64_t first_index = 0;                        // the frame of its first pose
+    bool static_region = false;                           // it did not move in time: never reported
   };
   struct Snapshot {
     std::uint64_t index = 0;

@@ -46,10 +46,10 @@ struct SegmentationParams {
   double gap_fill_max_velocity_change_m = 0.05;  // ... if its velocity over the gap is within this of before (m/frame)
   int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
   // A confirmed object is reported once its points have moved this far (median, world) from
-  // where its first pose put them (0: at once); its poses before are held back (up to
-  // report_max_held_frames of them) and reported with it. A static region whose tracks break
-  // the static world (reflections, a repeated texture) fits a motion of its own for a while
-  // but goes nowhere.
+  // where its first pose put them (0: at once); its poses before are held back and reported
+  // with it. One that has not within report_max_held_frames of its first pose is a static
+  // region and never reported: one whose tracks break the static world (reflections, a
+  // repeated texture) fits a motion of its own for a while, but goes nowhere.
   double report_min_motion_m = 0.05;
   int report_max_held_frames = 30;
   // Re-identification of a lost object by the predicted centroid of a new cluster.
