@@ -217,7 +217,7 @@ TEST(OfflineEndToEnd, DevCorridorAccuracy) {
   expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.95, 0.06, 0.80}, {2, 0.9, 0.02, 0.70}});
 }
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
-  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.8, 0.08, 0.50}, {2, 0.95, 0.06, 0.72}});
+  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.8, 0.08, 0.50}, {2, 0.95, 0.06, 0.75}});
 }
 
 }  // namespace
