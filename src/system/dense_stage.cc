@@ -203,10 +203,20 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
       continue;
     cv::Mat mask = warpedMask(it->second.points_object, T_co);
     const cv::Rect box = cv::boundingRect(mask);
-    if (occlusion && !static_points_.empty() && box.area() > 0) {  // that surface seen from this frame
+    if (occlusion && box.area() > 0) {  // that surface and the other objects seen from this frame
       const int splat = params_.warp_stride / 2;
-      removeOccluded(projectDepth(static_points_, T_cw, rig_, splat, box),
-                     projectDepth(it->second.points_object, T_co, rig_, splat, box), params_.warp_occlusion_margin_m, &mask);
+      cv::Mat occluder = projectDepth(static_points_, T_cw, rig_, splat, box);
+      for (const auto& other : msg.objects->objects) {
+        const auto ko = keyframe_masks_.find(other.id);
+        if (other.id == o.id || ko == keyframe_masks_.end() || ko->second.points_object.empty() ||
+            msg.index > ko->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
+          continue;
+        const cv::Mat z = projectDepth(ko->second.points_object, T_cw * other.T_world_object, rig_, splat, box);
+        const cv::Mat nearer = (z > 0) & ((occluder <= 0) | (z < occluder));
+        z.copyTo(occluder, nearer);
+      }
+      removeOccluded(occluder, projectDepth(it->second.points_object, T_co, rig_, splat, box),
+                     params_.warp_occlusion_margin_m, &mask);
     }
     replaceObjectRegion(mask, o.id, labels);
     warped.insert(o.id);

@@ -66,8 +66,9 @@ struct DenseParams {
   bool warp_keyframe_masks = true;
   int warp_max_age = 10;                 // keyframe masks older than this many frames are not used
   int warp_stride = 2;                   // every n-th keyframe pixel is warped
-  // ... and leaves the pixels where the last keyframe's static surface, seen from this frame,
-  // lies this much in front of it (it moved behind something; 0: off).
+  // ... and leaves the pixels where the last keyframe's static surface or another object's
+  // keyframe pixels, seen from this frame, lie this much in front of it (it moved behind
+  // something; 0: off).
   double warp_occlusion_margin_m = 0.3;
   // An object found (or found again) later than it came into view: its first keyframe mask,
   // moved with its recovered earlier poses, is added to the masks of the frames before (and
