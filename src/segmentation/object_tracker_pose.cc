@@ -396,10 +396,9 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   // The object's own constant-velocity prediction (a cluster's motion, which T_pred follows,
   // can be wrong: a few features, some of them background).
   const SE3 T_cv = frame.T_world_camera.inverse() * predictWorldPose(*obj, frame.index);
-  if (refined) {  // a pose far from both predictions is a wrong match, not a jump of the object
-    const double lim = params_.max_jump_m + params_.reacquire_growth_m * static_cast<double>(std::min<std::uint64_t>(gap - 1, 30));
-    refined = (T.translation() - T_pred.translation()).norm() <= lim || (T.translation() - T_cv.translation()).norm() <= lim;
-  }
+  const double limit = params_.max_jump_m + params_.reacquire_growth_m * static_cast<double>(std::min<std::uint64_t>(gap - 1, 30));
+  if (refined)  // a pose far from both predictions is a wrong match, not a jump of the object
+    refined = (T.translation() - T_pred.translation()).norm() <= limit || (T.translation() - T_cv.translation()).norm() <= limit;
   if (!refined) fit_m.clear();
   for (const ObjectPointMatch& mm : fit_m) {
     fit.push_back(mm.feature);
@@ -428,7 +427,6 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   }
   // Whatever the source (a cluster's motion included), a pose far from the constant-velocity
   // prediction of the world pose is not believed.
-  const double limit = params_.max_jump_m + params_.reacquire_growth_m * static_cast<double>(std::min<std::uint64_t>(gap - 1, 30));
   if (!T.matrix().allFinite() || (T.translation() - T_cv.translation()).norm() > limit + (refined ? 0.0 : 0.5 * limit)) {
     T = T_cv;
     fit.clear();

@@ -186,6 +186,14 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   const bool occlusion = params_.warp_occlusion_margin_m > 0;
   if (keyframe && occlusion)
     static_points_ = labelPixelsInObjectFrame(*labels, depth, 0, msg.frame->T_world_camera, rig_, params_.warp_stride);
+  // An object's keyframe pixels, when recent enough to be moved into this frame (or null).
+  auto usable = [&](int id) -> const std::vector<Eigen::Vector3f>* {
+    const auto it = keyframe_masks_.find(id);
+    if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
+        msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
+      return nullptr;
+    return &it->second.points_object;
+  };
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
     if (keyframe) {
@@ -197,25 +205,21 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
       if (backfill_pending_.erase(o.id)) backfillMasks(o.id, km.points_object, msg.index);
       continue;
     }
-    const auto it = keyframe_masks_.find(o.id);
-    if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
-        msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
-      continue;
-    cv::Mat mask = warpedMask(it->second.points_object, T_co);
+    const std::vector<Eigen::Vector3f>* own = usable(o.id);
+    if (!own) continue;
+    cv::Mat mask = warpedMask(*own, T_co);
     const cv::Rect box = cv::boundingRect(mask);
     if (occlusion && box.area() > 0) {  // that surface and the other objects seen from this frame
       const int splat = params_.warp_stride / 2;
       cv::Mat occluder = projectDepth(static_points_, T_cw, rig_, splat, box);
       for (const auto& other : msg.objects->objects) {
-        const auto ko = keyframe_masks_.find(other.id);
-        if (other.id == o.id || ko == keyframe_masks_.end() || ko->second.points_object.empty() ||
-            msg.index > ko->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
-          continue;
-        const cv::Mat z = projectDepth(ko->second.points_object, T_cw * other.T_world_object, rig_, splat, box);
+        const std::vector<Eigen::Vector3f>* pts = other.id == o.id ? nullptr : usable(other.id);
+        if (!pts) continue;
+        const cv::Mat z = projectDepth(*pts, T_cw * other.T_world_object, rig_, splat, box);
         const cv::Mat nearer = (z > 0) & ((occluder <= 0) | (z < occluder));
         z.copyTo(occluder, nearer);
       }
-      removeOccluded(occluder, projectDepth(it->second.points_object, T_co, rig_, splat, box),
+      removeOccluded(occluder, projectDepth(*own, T_co, rig_, splat, box),
                      params_.warp_occlusion_margin_m, &mask);
     }
     replaceObjectRegion(mask, o.id, labels);
