@@ -88,6 +88,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
 
   // Unassigned clusters: re-identify a lost object by its predicted centroid, else candidates.
   std::vector<Candidate> next_candidates;
+  std::vector<char> matched_candidate(candidates_.size(), 0);
   for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
     const MotionCluster& mc = seg.clusters[c];
     if (mc.label == 0 || cluster_obj[c] >= 0 || static_cast<int>(mc.features.size()) < params_.min_object_features)
@@ -152,13 +153,18 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     }
     Candidate cand;
     cand.c_world = cw;
+    cand.last = frame.index;
     for (int i : mc.features)
       if (frame.features[i].track_id >= 0) cand.tracks.insert(frame.features[i].track_id);
-    for (const Candidate& old : candidates_) {
+    for (std::size_t k = 0; k < candidates_.size(); ++k) {
+      const Candidate& old = candidates_[k];
       std::size_t common = 0;
       for (long t : cand.tracks) common += old.tracks.count(t);
-      if ((consecutive_frame && common >= 0.3 * cand.tracks.size() && common > 0) || (old.c_world - cw).norm() < 0.3)
+      const bool previous = consecutive_frame && old.last + 1 == frame.index;
+      if ((previous && common >= 0.3 * cand.tracks.size() && common > 0) || (old.c_world - cw).norm() < 0.3) {
         cand.count = std::max(cand.count, old.count);
+        matched_candidate[k] = 1;
+      }
     }
     cand.count += 1;
     if (cand.count >= params_.confirm_frames) {
@@ -172,6 +178,11 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       next_candidates.push_back(std::move(cand));
     }
   }
+  // Candidates not seen again wait a few frames (a slow object's motion is found in some
+  // frames only).
+  for (std::size_t k = 0; k < candidates_.size(); ++k)
+    if (!matched_candidate[k] && frame.index < candidates_[k].last + static_cast<std::uint64_t>(params_.confirm_window_frames))
+      next_candidates.push_back(candidates_[k]);
   candidates_ = std::move(next_candidates);
 
   // Labels from the clusters, then along the tracks for the rest.

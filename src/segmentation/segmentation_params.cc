@@ -77,6 +77,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("min_vote_weight", &min_vote_weight);
   r.readInt("min_object_features", &min_object_features);
   r.readInt("confirm_frames", &confirm_frames);
+  r.readInt("confirm_window_frames", &confirm_window_frames);
   r.readInt("relocalise_min_inliers", &relocalise_min_inliers);
   r.readDouble("reacquire_radius_m", &reacquire_radius_m);
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
@@ -148,6 +149,7 @@ Status SegmentationParams::check() const {
   need(min_object_features >= 3, "Segmentation.min_object_features must be >= 3");
   need(relocalise_min_inliers >= 3, "Segmentation.relocalise_min_inliers must be >= 3");
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
+  need(confirm_window_frames >= 1 && confirm_window_frames <= 30, "Segmentation.confirm_window_frames must be in [1, 30]");
   need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
   need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,
        "Segmentation.reacquire_min_descriptor_share must be in [0, 1]");

@@ -270,6 +270,51 @@ TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
   EXPECT_LT(max_err_after, 0.1);
 }
 
+// A new object whose motion is missed in one frame (a slow object's motion is found in
+// some frames only) is confirmed by its next sighting when the candidate may wait
+// (confirm_window_frames 3), one frame later when sightings must be consecutive.
+TEST(ObjectTracker, CandidateWaitsForTheNextSighting) {
+  auto first_confirmed = [](int window) {
+    test::SyntheticSequence seq(51, 0.3);
+    seq.addStatic(500);
+    test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
+    a.first_frame = 4;
+    seq.addObject(a);
+    SegmentationParams sp;
+    sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+    sp.confirm_window_frames = window;
+    sp.report_min_motion_m = 0;  // report on confirmation
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::vector<int> seen;  // frames with a motion cluster of the object
+    bool missed = false;
+    for (int f = 0; f < 15; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      bool has = false;
+      for (const MotionCluster& c : s.clusters) has = has || c.label > 0;
+      if (has && seen.size() == 1 && !missed) {  // the second sighting is missed
+        missed = true;
+        s.clusters.erase(std::remove_if(s.clusters.begin(), s.clusters.end(), [](const MotionCluster& c) { return c.label > 0; }),
+                         s.clusters.end());
+        for (int& l : s.labels) l = std::min(l, 0);
+        has = false;
+      }
+      if (has) seen.push_back(f);
+      for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
+        if (o.first_sight) return std::make_pair(f, seen);
+    }
+    return std::make_pair(-1, seen);
+  };
+  const auto [waiting, seen_w] = first_confirmed(3);
+  const auto [consecutive, seen_c] = first_confirmed(1);
+  ASSERT_GE(seen_w.size(), 2u);
+  EXPECT_EQ(waiting, seen_w[1]) << "confirmed by the sighting after the missed one";
+  ASSERT_GE(seen_c.size(), 3u);
+  EXPECT_EQ(consecutive, seen_c[2]) << "two consecutive sightings needed";
+}
+
 // An object found again after a short occlusion: the frames it was hidden get poses
 // interpolated between its last pose and the new one (it moves steadily: near the truth).
 struct Refound {

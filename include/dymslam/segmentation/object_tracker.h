@@ -94,6 +94,7 @@ class ObjectTracker {
     std::unordered_set<long> tracks;
     Eigen::Vector3d c_world = Eigen::Vector3d::Zero();
     int count = 0;
+    std::uint64_t last = 0;  // the frame it was last seen in
   };
 
   // Returns the features whose stored points fit the new pose (empty when the pose could

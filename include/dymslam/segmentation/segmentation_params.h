@@ -44,7 +44,8 @@ struct SegmentationParams {
   int backfill_frames = 8;          // on first sight, poses of up to this many frames before (0: none; <= grow_window_frames)
   int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
   double gap_fill_max_velocity_change_m = 0.05;  // ... if its velocity over the gap is within this of before (m/frame)
-  int confirm_frames = 2;           // a new object must be seen in this many consecutive frames
+  int confirm_frames = 2;           // a new object must be seen in this many frames
+  int confirm_window_frames = 3;    // ... each within this many of the one before (1: consecutive)
   // A confirmed object is reported once its points have moved this far (median, world) from
   // where its first pose put them (0: at once); its poses before are held back and reported
   // with it. One that has not within report_max_held_frames of its first pose is a static
