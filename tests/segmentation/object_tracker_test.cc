@@ -14,6 +14,24 @@
 namespace dymslam {
 namespace {
 
+// Segmentation settings for the synthetic sequences: the generator's noise is independent on
+// u_l, v and u_r, so the plain (u_l, v, u_r) residual is the right one for it (the default
+// disparity weight models the front-end's noise).
+SegmentationParams synthParams() {
+  SegmentationParams sp;
+  sp.disparity_weight = 0;
+  return sp;
+}
+
+// 500 static points and a driving box (id 1, 80 points) that comes into view at first_frame.
+test::SynthObject addStaticAndBox(test::SyntheticSequence* seq, int first_frame = 0) {
+  seq->addStatic(500);
+  test::SynthObject a = test::drivingBox(seq->rng(), 1, 80);
+  a.first_frame = first_frame;
+  seq->addObject(a);
+  return a;
+}
+
 struct SeqRun {
   std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
   std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
@@ -75,11 +93,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   c.yaw_rate = -0.03;
   c.first_frame = 18;
   for (const auto& o : {a, b, c}) seq.addObject(o);
-  // The generator's noise is independent on u_l, v and u_r: the (u_l, v, u_r) residual is
-  // the right one for it (the default disparity weight models the front-end's noise).
-  SegmentationParams sp;
-  sp.disparity_weight = 0;
-  const SeqRun run = runSequence(seq, {a, b, c}, 30, sp);
+  const SeqRun run = runSequence(seq, {a, b, c}, 30, synthParams());
 
   EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
                                                 << " frames";
@@ -136,12 +150,8 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
 // samples: they continue its trajectory backwards (the same offset to the truth).
 TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
   test::SyntheticSequence seq(21, 0.5);
-  seq.addStatic(500);
-  test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
-  a.first_frame = 4;
-  seq.addObject(a);
-  SegmentationParams sp;
-  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  const test::SynthObject a = addStaticAndBox(&seq, 4);
+  const SegmentationParams sp = synthParams();
   MotionSegmenter seg(sp);
   ObjectTracker tracker(sp);
   const StereoRig rig = test::devRig();
@@ -210,8 +220,7 @@ TEST(ObjectTracker, ObjectIsReportedOnlyOnceItHasMoved) {
     }
     return out;
   };
-  SegmentationParams sp;
-  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  SegmentationParams sp = synthParams();
   const Run with = run(sp);
   EXPECT_GE(with.jitter_clusters, 10) << "the jitter must be segmented as a motion for the test to mean anything";
   EXPECT_EQ(with.frames_of_gt.count(1), 0u) << "the jittering region was reported as an object";
@@ -231,11 +240,8 @@ TEST(ObjectTracker, ObjectIsReportedOnlyOnceItHasMoved) {
 // from the cluster's prediction, which then stood).
 TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
   test::SyntheticSequence seq(41, 0.3);
-  seq.addStatic(500);
-  const test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
-  seq.addObject(a);
-  SegmentationParams sp;
-  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  const test::SynthObject a = addStaticAndBox(&seq);
+  const SegmentationParams sp = synthParams();
   MotionSegmenter seg(sp);
   ObjectTracker tracker(sp);
   const StereoRig rig = test::devRig();
@@ -276,12 +282,8 @@ TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
 TEST(ObjectTracker, CandidateWaitsForTheNextSighting) {
   auto first_confirmed = [](int window) {
     test::SyntheticSequence seq(51, 0.3);
-    seq.addStatic(500);
-    test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
-    a.first_frame = 4;
-    seq.addObject(a);
-    SegmentationParams sp;
-    sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+    addStaticAndBox(&seq, 4);
+    SegmentationParams sp = synthParams();
     sp.confirm_window_frames = window;
     sp.report_min_motion_m = 0;  // report on confirmation
     MotionSegmenter seg(sp);
@@ -354,8 +356,7 @@ TEST(ObjectTracker, ShortGapIsFilledWhenTheObjectIsFoundAgain) {
     seq->addObject(*b);
     return seq;
   };
-  SegmentationParams sp;
-  sp.disparity_weight = 0;  // the generator's independent (u_l, v, u_r) noise
+  SegmentationParams sp = synthParams();
   test::SynthObject b;
   auto seq = make(&b);
   const Refound r = findAgain(*seq, sp);
