@@ -8,5 +8,6 @@ add_library(dymslam_segmentation
   object_matching.cc
   object_tracker.cc
   object_tracker_pose.cc
+  object_tracker_backfill.cc
 )
 target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping)

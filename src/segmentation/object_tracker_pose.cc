@@ -12,18 +12,6 @@
 namespace dymslam {
 namespace {
 
-// Refines T (camera <- object) on object points src observed at obs (u_l, v, u_r); returns
-// which of them fit it within fit_px.
-std::vector<std::size_t> refineAndFit(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
-                                      const std::vector<Eigen::Vector3d>& obs, double huber_px, double fit_px,
-                                      double disparity_weight, SE3* T) {
-  refineStereoMotion(rig, src, obs, huber_px, 8, T, disparity_weight);
-  std::vector<std::size_t> fit;
-  for (std::size_t k = 0; k < src.size(); ++k)
-    if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(k);
-  return fit;
-}
-
 // Refines T (camera <- object) on the matches of stored points to stereo features (when there
 // are at least min_matches) and returns the matches that fit it within fit_px.
 std::vector<ObjectPointMatch> refineOnMatches(const ObjectPoints& points, const TrackedFrame& frame,
@@ -103,6 +91,7 @@ void ObjectTracker::growFeatures(const TrackedFrame& frame, const StereoRig& rig
     if (th == track_history_.end()) continue;
     for (const auto& [idx, p_then] : th->second) {
       if (idx >= frame.index) break;
+      if (idx + params_.grow_window_frames < th->second.back().first) continue;  // within the window of its last sample
       const auto cam = camera_poses_.find(idx);
       const auto oit = std::find_if(obj.T_co_history.begin(), obj.T_co_history.end(),
                                     [idx = idx](const auto& e) { return e.first == idx; });
@@ -120,15 +109,17 @@ void ObjectTracker::growFeatures(const TrackedFrame& frame, const StereoRig& rig
 }
 
 void ObjectTracker::recordTracks(const TrackedFrame& frame) {
+  // the samples growth and the back-fill look at
+  const std::uint64_t keep = static_cast<std::uint64_t>(std::max(params_.grow_window_frames, params_.backfill_frames));
   for (const Feature& f : frame.features) {
     if (f.track_id < 0 || !f.hasDepth()) continue;
     auto& h = track_history_[f.track_id];
     h.emplace_back(frame.index, f.p_cur);
-    while (!h.empty() && h.front().first + params_.grow_window_frames < frame.index) h.pop_front();
+    while (!h.empty() && h.front().first + keep < frame.index) h.pop_front();
   }
   if (frame.index % 16 == 0)
     for (auto it = track_history_.begin(); it != track_history_.end();)
-      it = it->second.empty() || it->second.back().first + params_.grow_window_frames < frame.index
+      it = it->second.empty() || it->second.back().first + keep < frame.index
                ? track_history_.erase(it)
                : std::next(it);
 }
@@ -256,72 +247,6 @@ void ObjectTracker::storePoints(ObjectState* obj, const TrackedFrame& frame, con
     for (auto it = obj->points.begin(); it != obj->points.end();)
       it = frame.index - it->second.last_seen > 60 ? obj->points.erase(it) : std::next(it);
   }
-}
-
-void ObjectTracker::fillGap(const SE3& T_wo_last, std::uint64_t last, const Eigen::Vector3d& v_before,
-                            std::uint64_t now, const SE3& T_wo_now,
-                            std::vector<std::pair<std::uint64_t, SE3>>* earlier) const {
-  const std::uint64_t b = earlier->empty() ? now : earlier->front().first;
-  const SE3& T_b = earlier->empty() ? T_wo_now : earlier->front().second;
-  if (params_.gap_fill_frames <= 0 || b <= last + 1 || b - last - 1 > static_cast<std::uint64_t>(params_.gap_fill_frames))
-    return;
-  const Eigen::Vector3d v_gap = (T_b.translation() - T_wo_last.translation()) / static_cast<double>(b - last);
-  if ((v_gap - v_before).norm() > params_.gap_fill_max_velocity_change_m) return;  // it did not move on steadily
-  const Eigen::Quaterniond qa(T_wo_last.linear()), qb(T_b.linear());
-  std::vector<std::pair<std::uint64_t, SE3>> fill;
-  for (std::uint64_t j = last + 1; j < b; ++j) {
-    const double s = static_cast<double>(j - last) / static_cast<double>(b - last);
-    SE3 T = SE3::Identity();
-    T.linear() = qa.slerp(s, qb).toRotationMatrix();
-    T.translation() = (1 - s) * T_wo_last.translation() + s * T_b.translation();
-    fill.emplace_back(j, T);
-  }
-  earlier->insert(earlier->begin(), fill.begin(), fill.end());
-}
-
-// On first sight, or when seen again (back to the frame after it was last seen): the object's
-// points (its features in this frame, in its frame) are found in the recent samples of their
-// tracks; each earlier frame with enough of them gets the pose that aligns the points to those
-// samples (refined by stereo reprojection), back until a frame falls short or does not fit.
-std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
-                                                                       const std::vector<int>& feats, const StereoRig& rig,
-                                                                       std::optional<std::uint64_t> last_seen) const {
-  std::vector<std::pair<std::uint64_t, SE3>> out;
-  const SE3 T_oc = obj.T_co.inverse();
-  SE3 T_next = obj.T_co, T_wo_next = obj.T_wo;
-  for (std::uint64_t back = 1; back <= static_cast<std::uint64_t>(params_.backfill_frames) && back <= frame.index; ++back) {
-    const std::uint64_t j = frame.index - back;
-    if (last_seen && j <= *last_seen) break;
-    const auto cam = camera_poses_.find(j);
-    if (cam == camera_poses_.end()) break;
-    std::vector<Eigen::Vector3d> src, obs;
-    for (int i : feats) {
-      const Feature& f = frame.features[i];
-      const auto th = f.track_id >= 0 && f.hasDepth() ? track_history_.find(f.track_id) : track_history_.end();
-      if (th == track_history_.end()) continue;
-      for (const auto& [idx, p] : th->second) {
-        if (idx != j) continue;
-        Eigen::Vector3d uvr;
-        if (!projectStereoUvr(rig, p, &uvr)) break;
-        src.push_back(T_oc * f.p_cur);
-        obs.push_back(uvr);
-        break;
-      }
-    }
-    if (src.size() < static_cast<std::size_t>(params_.persist_min_features)) break;
-    SE3 T = T_next;  // camera j <- object, from the next frame's pose
-    const std::size_t fit =
-        refineAndFit(rig, src, obs, params_.object_huber_px, params_.object_fit_px, params_.disparity_weight, &T).size();
-    const SE3 T_wo = cam->second * T;
-    if (fit < static_cast<std::size_t>(params_.persist_min_features) || fit < 0.6 * src.size() || !T.matrix().allFinite() ||
-        (T_wo.translation() - T_wo_next.translation()).norm() > params_.max_jump_m)
-      break;
-    out.emplace_back(j, T_wo);
-    T_next = T;
-    T_wo_next = T_wo;
-  }
-  std::reverse(out.begin(), out.end());
-  return out;
 }
 
 std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,

@@ -180,4 +180,14 @@ void RigidMotionFamily::residuals(const ModelParams& model, const std::vector<in
   }
 }
 
+std::vector<std::size_t> refineAndFit(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
+                                      const std::vector<Eigen::Vector3d>& obs, double huber_px, double fit_px,
+                                      double disparity_weight, SE3* T) {
+  refineStereoMotion(rig, src, obs, huber_px, 8, T, disparity_weight);
+  std::vector<std::size_t> fit;
+  for (std::size_t k = 0; k < src.size(); ++k)
+    if (stereoReprojectionError(rig, *T, src[k], obs[k]) <= fit_px) fit.push_back(k);
+  return fit;
+}
+
 }  // namespace dymslam

@@ -50,6 +50,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readInt("backfill_frames", &backfill_frames);
+  r.readDouble("backfill_grow_radius_px", &backfill_grow_radius_px);
   r.readInt("gap_fill_frames", &gap_fill_frames);
   r.readDouble("gap_fill_max_velocity_change_m", &gap_fill_max_velocity_change_m);
   r.readDouble("max_jump_m", &max_jump_m);
@@ -119,8 +120,8 @@ Status SegmentationParams::check() const {
   need(gap_fill_frames >= 0 && gap_fill_frames <= 100, "Segmentation.gap_fill_frames must be in [0, 100]");
   need(std::isfinite(gap_fill_max_velocity_change_m) && gap_fill_max_velocity_change_m >= 0,
        "Segmentation.gap_fill_max_velocity_change_m must be >= 0");
-  need(backfill_frames >= 0 && backfill_frames <= grow_window_frames,
-       "Segmentation.backfill_frames must be in [0, grow_window_frames] (the track samples kept)");
+  need(backfill_frames >= 0 && backfill_frames <= 30, "Segmentation.backfill_frames must be in [0, 30]");
+  need(fin(backfill_grow_radius_px) && backfill_grow_radius_px >= 0, "Segmentation.backfill_grow_radius_px must be >= 0");
   need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");
   need(object_ba_window >= 0 && object_ba_window <= 50, "Segmentation.object_ba_window must be in [0, 50]");

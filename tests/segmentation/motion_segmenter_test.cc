@@ -127,7 +127,8 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.confirm_frames = 0;
   q.disparity_weight = -1;
   q.motion_prior_rot_deg = -2;
-  q.backfill_frames = q.grow_window_frames + 1;  // more frames than the track samples kept
+  q.backfill_frames = 31;  // more frames than the camera poses and track samples kept
+  q.backfill_grow_radius_px = -1;
   q.persist_min_turn_deg = -1;
   q.gap_fill_frames = -1;
   q.gap_fill_max_velocity_change_m = -0.1;
@@ -135,7 +136,7 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.report_max_held_frames = 0;
   q.confirm_window_frames = 0;
   const Status c = q.check();
-  for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames",
+  for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames", "backfill_grow_radius_px",
                           "persist_min_turn_deg", "gap_fill_frames", "gap_fill_max_velocity_change_m",
                           "report_min_motion_m", "report_max_held_frames", "confirm_window_frames"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();

@@ -176,6 +176,49 @@ TEST(ObjectTracker, NewObjectGetsItsPosesFromBeforeTheConfirmation) {
   EXPECT_TRUE(checked) << "the object was never confirmed";
 }
 
+// The object's tracks last 4 frames each: its features of the confirming frame reach back 3
+// frames at most. Going back, the tracks that ended before and moved with it join it, so the
+// recovered poses reach the frame it came into view.
+TEST(ObjectTracker, EarlierPosesReachBackBeyondTheLifeOfTheTracks) {
+  for (const double radius : {40.0, 0.0}) {
+    test::SyntheticSequence seq(23, 0.5);
+    seq.addStatic(500);
+    test::SynthObject a = test::drivingBox(seq.rng(), 1, 120);
+    a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.3, 0.2, 2.5));  // near: its turn is well observed
+    a.velocity = Eigen::Vector3d(-0.05, 0, 0.03);
+    a.track_life = 4;
+    seq.addObject(a);
+    SegmentationParams sp = synthParams();
+    sp.confirm_frames = 10;  // confirmed late
+    sp.backfill_grow_radius_px = radius;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::optional<ObjectObservation> first;
+    for (int f = 0; f < 25 && !first; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+      for (const ObjectObservation& o : r.objects)
+        if (o.first_sight) first = o;
+    }
+    ASSERT_TRUE(first) << "the object was never confirmed";
+    ASSERT_FALSE(first->earlier.empty());
+    const std::uint64_t now = first->earlier.back().first + 1;
+    ASSERT_GE(now, 10u);
+    if (radius > 0) {
+      EXPECT_LE(first->earlier.front().first, 1u) << "back to the start";
+    } else {
+      EXPECT_GE(first->earlier.front().first + 4, now) << "only as far as this frame's tracks reach";
+    }
+    const SE3 X = a.pose(static_cast<int>(now)).inverse() * first->T_world_object;  // the estimate's offset
+    for (const auto& [idx, T] : first->earlier) {
+      const SE3 T_gt = a.pose(static_cast<int>(idx)) * X;
+      EXPECT_LT((T.translation() - T_gt.translation()).norm(), 0.05) << "frame " << idx;
+      EXPECT_LT(Eigen::AngleAxisd(T.linear().transpose() * T_gt.linear()).angle(), 0.1) << "frame " << idx;
+    }
+  }
+}
+
 // A region that moves against the static world from frame to frame but goes nowhere (here
 // a jitter of +-2 cm: 4.7 px per frame at 3 m; on real images reflections or a repeated
 // texture do this) is not reported; a moving object is, with the poses held back.

@@ -34,6 +34,7 @@ struct SynthObject {
   int first_frame = 0, last_frame = 1 << 30;
   int hidden_from = -1, hidden_to = -1;  // occluded frames [from, to]
   double jitter_m = 0;                   // shifted along world x by +jitter / -jitter in alternate frames
+  int track_life = 0;                    // > 0: each point's track ends after this many frames and a new one starts
   SE3 pose(int f) const {
     SE3 T = T_wo0;
     T.translation() += velocity * f;
@@ -147,10 +148,12 @@ class SyntheticSequence {
     int label = 0;
     long ident = 0;  // the physical point (same after an occlusion; gives its descriptor)
   };
-  // Object points get a new track key after each occlusion (the tracker would start new tracks).
+  // Object points get a new track key after each occlusion (the tracker would start new tracks),
+  // and every track_life frames (staggered over the points) when that is set.
   static long key(const SynthObject& o, std::size_t i, int f) {
     const long epoch = (o.hidden_to >= 0 && f > o.hidden_to) ? 1 : 0;
-    return 1000000L * o.id + 100000L * epoch + static_cast<long>(i);
+    const long life = o.track_life > 0 ? (f + static_cast<long>(i) % o.track_life) / o.track_life : 0;
+    return 10000000000L * life + 1000000L * o.id + 100000L * epoch + static_cast<long>(i);
   }
   std::mt19937 rng_;
   double noise_px_;

@@ -74,7 +74,7 @@ struct DenseParams {
   // moved with its recovered earlier poses, is added to the masks of the frames before (and
   // of those since, not yet warped), which are written again. Masks of this many recent frames
   // are kept for it (0: off).
-  int mask_backfill_frames = 24;
+  int mask_backfill_frames = 60;
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)

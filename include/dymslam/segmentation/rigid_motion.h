@@ -35,6 +35,12 @@ double refineStereoMotion(const StereoRig& rig, const std::vector<Eigen::Vector3
 double stereoReprojectionError(const StereoRig& rig, const SE3& T, const Eigen::Vector3d& p,
                                const Eigen::Vector3d& uvr);
 
+// Refines T (camera <- object) on object points src observed at obs (u_l, v, u_r) (Huber,
+// 8 iterations); returns the indices of those that fit it within fit_px.
+std::vector<std::size_t> refineAndFit(const StereoRig& rig, const std::vector<Eigen::Vector3d>& src,
+                                      const std::vector<Eigen::Vector3d>& obs, double huber_px, double fit_px,
+                                      double disparity_weight, SE3* T);
+
 ModelParams motionToParams(const SE3& T);   // 12 numbers: R column-major, t
 SE3 paramsToMotion(const ModelParams& m);
 

@@ -41,7 +41,9 @@ struct SegmentationParams {
   double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 10;     // smaller clusters never become objects
-  int backfill_frames = 8;          // on first sight, poses of up to this many frames before (0: none; <= grow_window_frames)
+  int backfill_frames = 24;         // on first sight, poses of up to this many frames before (0: none; <= 30)
+  // going back, tracks that ended earlier, this near its points and moving with it, join the object (0: off)
+  double backfill_grow_radius_px = 40;
   int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
   double gap_fill_max_velocity_change_m = 0.05;  // ... if its velocity over the gap is within this of before (m/frame)
   int confirm_frames = 2;           // a new object must be seen in this many frames
