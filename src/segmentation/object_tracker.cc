@@ -405,6 +405,8 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     moved = d[d.size() / 2] >= params_.report_min_motion_m;
   }
+  // a pose of its own in too few frames yet (a real object's is found back in the frames before)
+  if (frame.index + 1 < obj->first_index + static_cast<std::uint64_t>(params_.report_min_frames)) moved = false;
   for (const auto& e : o->earlier) obj->held.push_back(e);
   if (!moved) {
     obj->held.emplace_back(frame.index, o->T_world_object);

@@ -45,6 +45,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("long_inlier_threshold_px", &long_inlier_threshold_px);
   r.readDouble("report_min_motion_m", &report_min_motion_m);
   r.readInt("report_max_held_frames", &report_max_held_frames);
+  r.readInt("report_min_frames", &report_min_frames);
   r.readInt("persist_min_features", &persist_min_features);
   r.readInt("persist_max_gap", &persist_max_gap);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
@@ -112,6 +113,7 @@ Status SegmentationParams::check() const {
   need(long_baseline_frames >= 0 && long_baseline_frames <= 30, "Segmentation.long_baseline_frames must be in [0, 30]");
   need(fin(long_inlier_threshold_px) && long_inlier_threshold_px > 0, "Segmentation.long_inlier_threshold_px must be > 0");
   need(fin(report_min_motion_m) && report_min_motion_m >= 0, "Segmentation.report_min_motion_m must be >= 0");
+  need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
   need(report_max_held_frames >= 1 && report_max_held_frames <= 300,
        "Segmentation.report_max_held_frames must be in [1, 300]");
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");

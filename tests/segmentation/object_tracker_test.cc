@@ -93,7 +93,9 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   c.yaw_rate = -0.03;
   c.first_frame = 18;
   for (const auto& o : {a, b, c}) seq.addObject(o);
-  const SeqRun run = runSequence(seq, {a, b, c}, 30, synthParams());
+  SegmentationParams sp = synthParams();
+  sp.report_min_frames = 1;  // the frames counted below start at the confirmation
+  const SeqRun run = runSequence(seq, {a, b, c}, 30, sp);
 
   EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
                                                 << " frames";
@@ -319,6 +321,36 @@ TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
   EXPECT_LT(max_err_after, 0.1);
 }
 
+// An object is reported once its poses (those found back in the frames before included)
+// span report_min_frames: a region whose tracks briefly fit a motion of their own has a pose
+// in a few frames only. The poses held back come with it.
+TEST(ObjectTracker, ObjectIsReportedOnceItsPosesSpanEnoughFrames) {
+  auto first_report = [](int min_frames) {
+    test::SyntheticSequence seq(52, 0.3);
+    addStaticAndBox(&seq, 4);
+    SegmentationParams sp = synthParams();
+    sp.report_min_frames = min_frames;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    for (int f = 0; f < 20; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
+        if (o.first_sight) return std::make_pair(f, o);
+    }
+    return std::make_pair(-1, ObjectObservation{});
+  };
+  const auto [f1, o1] = first_report(1);
+  const auto [f8, o8] = first_report(8);
+  ASSERT_GE(f1, 0);
+  ASSERT_GE(f8, 0);
+  ASSERT_FALSE(o8.earlier.empty());
+  EXPECT_LT(f1 + 1, static_cast<int>(o1.earlier.front().first) + 8) << "confirmed before its poses span 8 frames";
+  EXPECT_EQ(f8 + 1, static_cast<int>(o8.earlier.front().first) + 8) << "reported when they do";
+  EXPECT_EQ(o8.earlier.back().first + 1, static_cast<std::uint64_t>(f8)) << "with every pose before";
+  EXPECT_GT(f8, f1);
+}
+
 // A new object whose motion is missed in one frame (a slow object's motion is found in
 // some frames only) is confirmed by its next sighting when the candidate may wait
 // (confirm_window_frames 3), one frame later when sightings must be consecutive.
@@ -329,6 +361,7 @@ TEST(ObjectTracker, CandidateWaitsForTheNextSighting) {
     SegmentationParams sp = synthParams();
     sp.confirm_window_frames = window;
     sp.report_min_motion_m = 0;  // report on confirmation
+    sp.report_min_frames = 1;
     MotionSegmenter seg(sp);
     ObjectTracker tracker(sp);
     const StereoRig rig = test::devRig();

@@ -40,7 +40,7 @@ struct SegmentationParams {
   int window_keyframes = 4;         // vote over the previous frame and this many keyframes
   double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
-  int min_object_features = 10;     // smaller clusters never become objects
+  int min_object_features = 8;      // smaller clusters never become objects
   int backfill_frames = 24;         // on first sight, poses of up to this many frames before (0: none; <= 30)
   // going back, tracks that ended earlier, this near its points and moving with it, join the object (0: off)
   double backfill_grow_radius_px = 40;
@@ -54,7 +54,8 @@ struct SegmentationParams {
   // region and never reported: one whose tracks break the static world (reflections, a
   // repeated texture) fits a motion of its own for a while, but goes nowhere.
   double report_min_motion_m = 0.05;
-  int report_max_held_frames = 30;
+  int report_max_held_frames = 15;
+  int report_min_frames = 5;  // ... and once its poses span this many frames (back-filled ones included)
   // Re-identification of a lost object by the predicted centroid of a new cluster.
   double reacquire_radius_m = 0.8;  // within this of the prediction
   double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
