@@ -55,6 +55,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("warp_stride", &warp_stride);
   r.readDouble("warp_occlusion_margin_m", &warp_occlusion_margin_m);
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
+  r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
   r.readInt("carve_min_votes", &carve_min_votes);
@@ -118,6 +119,8 @@ Status DenseParams::check() const {
   need(std::isfinite(warp_occlusion_margin_m) && warp_occlusion_margin_m >= 0,
        "Dense.warp_occlusion_margin_m must be >= 0 (0: off)");
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
+  need(mask_backfill_refresh_keyframes >= 0 && mask_backfill_refresh_keyframes <= 50,
+       "Dense.mask_backfill_refresh_keyframes must be in [0, 50]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
   need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");

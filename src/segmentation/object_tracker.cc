@@ -373,7 +373,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   prev_index_ = frame.index;
   camera_poses_[frame.index] = frame.T_world_camera;
   recordTracks(frame);
-  while (camera_poses_.size() > 40) camera_poses_.erase(camera_poses_.begin());
+  while (camera_poses_.size() > static_cast<std::size_t>(std::max(40, params_.backfill_frames + 2))) camera_poses_.erase(camera_poses_.begin());
   // Objects not reported yet keep their labels here (votes, sticky tracks), not in the output.
   if (!unreported.empty()) {
     for (int& l : out.feature_labels)

@@ -122,7 +122,7 @@ Status SegmentationParams::check() const {
   need(gap_fill_frames >= 0 && gap_fill_frames <= 100, "Segmentation.gap_fill_frames must be in [0, 100]");
   need(std::isfinite(gap_fill_max_velocity_change_m) && gap_fill_max_velocity_change_m >= 0,
        "Segmentation.gap_fill_max_velocity_change_m must be >= 0");
-  need(backfill_frames >= 0 && backfill_frames <= 30, "Segmentation.backfill_frames must be in [0, 30]");
+  need(backfill_frames >= 0 && backfill_frames <= 60, "Segmentation.backfill_frames must be in [0, 60]");
   need(fin(backfill_grow_radius_px) && backfill_grow_radius_px >= 0, "Segmentation.backfill_grow_radius_px must be >= 0");
   need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");

@@ -178,6 +178,17 @@ cv::Mat DenseStage::warpedMask(const std::vector<Eigen::Vector3f>& points_object
   return projectModelMask(points_object, T_camera_object, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
 }
 
+cv::Mat DenseStage::warpedMaskBehindStatic(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
+                                           const std::vector<Eigen::Vector3f>& static_world, const SE3& T_camera_world) const {
+  cv::Mat mask = warpedMask(points_object, T_camera_object);
+  const cv::Rect box = cv::boundingRect(mask);
+  if (params_.warp_occlusion_margin_m <= 0 || box.area() == 0 || static_world.empty()) return mask;
+  const int splat = params_.warp_stride / 2;
+  removeOccluded(projectDepth(static_world, T_camera_world, rig_, splat, box),
+                 projectDepth(points_object, T_camera_object, rig_, splat, box), params_.warp_occlusion_margin_m, &mask);
+  return mask;
+}
+
 std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth,
                                             cv::Mat* labels) {
   std::set<int> warped;
@@ -202,7 +213,12 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
       if (km.points_object.empty()) continue;  // the back-fill waits for a keyframe with pixels of it
       warped.insert(o.id);
-      if (backfill_pending_.erase(o.id)) backfillMasks(o.id, km.points_object, msg.index);
+      if (backfill_pending_.erase(o.id)) {
+        std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, msg.index);
+        if (params_.mask_backfill_refresh_keyframes > 0 && !filled.empty())
+          refresh_[o.id] = {msg.index, params_.mask_backfill_refresh_keyframes, std::move(filled), km.points_object,
+                            static_points_};
+      }
       continue;
     }
     const std::vector<Eigen::Vector3f>* own = usable(o.id);
@@ -238,14 +254,40 @@ void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std:
   while (static_cast<int>(kept_masks_.size()) > params_.mask_backfill_frames) kept_masks_.erase(kept_masks_.begin());
 }
 
-void DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index) {
+std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
+                                                  std::uint64_t index) {
+  std::set<std::uint64_t> filled;
   for (auto& [f, k] : kept_masks_) {
     if (f >= index || k.warped.count(id)) continue;
     const auto it = k.T_world_object.find(id);
     if (it == k.T_world_object.end()) continue;
     k.warped.insert(id);
-    if (replaceObjectRegion(warpedMask(points_object, k.T_world_camera.inverse() * it->second), id, &k.labels) > 0)
+    filled.insert(f);
+    const SE3 T_cw = k.T_world_camera.inverse();
+    if (replaceObjectRegion(warpedMaskBehindStatic(points_object, T_cw * it->second, static_points_, T_cw), id, &k.labels) > 0)
       orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
+  }
+  return filled;
+}
+
+void DenseStage::refreshBackfill() {
+  for (auto it = refresh_.begin(); it != refresh_.end();) {
+    const int id = it->first;
+    const auto km = keyframe_masks_.find(id);
+    if (km != keyframe_masks_.end() && km->second.index > it->second.before && !km->second.points_object.empty()) {
+      std::vector<Eigen::Vector3f>& pts = it->second.points_object;
+      pts.insert(pts.end(), km->second.points_object.begin(), km->second.points_object.end());
+      for (auto& [f, k] : kept_masks_) {
+        if (!it->second.frames.count(f)) continue;
+        const auto T = k.T_world_object.find(id);
+        if (T == k.T_world_object.end()) continue;
+        const SE3 T_cw = k.T_world_camera.inverse();
+        if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_cw * T->second, it->second.static_world, T_cw), id, &k.labels) > 0)
+          orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
+      }
+      --it->second.left;
+    }
+    it = it->second.left <= 0 ? refresh_.erase(it) : std::next(it);
   }
 }
 
@@ -260,6 +302,7 @@ void DenseStage::fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const c
       model->integrate(depth, msg.left, labels, T_wc, o.T_world_object, rig_);
     }
   }
+  refreshBackfill();
   ++keyframes_;
   if (options_.save_every_keyframes > 0 && keyframes_ % options_.save_every_keyframes == 0) saveMaps();
 }

@@ -64,10 +64,16 @@ class DenseStage {
   // from a keyframe mask).
   void keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped);
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
-  // a pose and was not yet warped; rewrites them.
-  void backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
+  // a pose and was not yet warped; rewrites them. Returns those frames.
+  std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
+  // The back-filled masks of the objects in refresh_ drawn again from their models (after a fusion).
+  void refreshBackfill();
   // Keyframe points of an object moved into a frame: its mask there.
   cv::Mat warpedMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object) const;
+  // ... less the pixels behind a keyframe's static surface (world points) seen from that camera
+  // (for a frame before that keyframe: an object coming out from behind something).
+  cv::Mat warpedMaskBehindStatic(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,
+                                 const std::vector<Eigen::Vector3f>& static_world, const SE3& T_camera_world) const;
   // Keyframe: keeps each object's labelled pixels (and back-fills earlier masks); other frames:
   // replaces each object's region by its keyframe pixels moved with its pose. Returns the
   // objects whose region now comes from a keyframe mask.
@@ -102,6 +108,14 @@ class DenseStage {
   };
   std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
   std::set<int> backfill_pending_;                // objects with recovered poses awaiting a keyframe mask
+  struct Refresh {
+    std::uint64_t before = 0;  // the keyframe that back-filled them
+    int left = 0;              // keyframes left to redraw them at
+    std::set<std::uint64_t> frames;              // the back-filled frames
+    std::vector<Eigen::Vector3f> points_object;  // its keyframe pixels so far (object frame)
+    std::vector<Eigen::Vector3f> static_world;   // the back-filling keyframe's static pixels (world)
+  };
+  std::map<int, Refresh> refresh_;  // by object id
   int keyframes_ = 0;
   long long last_fused_ = -1;
 };

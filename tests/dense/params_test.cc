@@ -37,12 +37,13 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p.motion_check_ratio = 1.5;
   p.motion_check_gap = 0;
   p.mask_backfill_frames = -1;
+  p.mask_backfill_refresh_keyframes = -1;
   p.warp_occlusion_margin_m = -0.1;
   const Status c = p.check();
   EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.object_extent_margin_m"), std::string::npos) << c.message();
-  for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames",
+  for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames", "Dense.mask_backfill_refresh_keyframes",
                           "Dense.warp_occlusion_margin_m"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }

@@ -127,7 +127,7 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.confirm_frames = 0;
   q.disparity_weight = -1;
   q.motion_prior_rot_deg = -2;
-  q.backfill_frames = 31;  // more frames than the camera poses and track samples kept
+  q.backfill_frames = 61;
   q.backfill_grow_radius_px = -1;
   q.persist_min_turn_deg = -1;
   q.gap_fill_frames = -1;

@@ -74,7 +74,10 @@ struct DenseParams {
   // moved with its recovered earlier poses, is added to the masks of the frames before (and
   // of those since, not yet warped), which are written again. Masks of this many recent frames
   // are kept for it (0: off).
-  int mask_backfill_frames = 60;
+  int mask_backfill_frames = 80;
+  // The back-filled masks are drawn again from the object's fused model at each of this many
+  // keyframes after (its first keyframe shows a part of it only; 0: not redrawn).
+  int mask_backfill_refresh_keyframes = 1;
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)

@@ -41,7 +41,7 @@ struct SegmentationParams {
   double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 8;      // smaller clusters never become objects
-  int backfill_frames = 24;         // on first sight, poses of up to this many frames before (0: none; <= 30)
+  int backfill_frames = 45;         // on first sight, poses of up to this many frames before (0: none; <= 60)
   // going back, tracks that ended earlier, this near its points and moving with it, join the object (0: off)
   double backfill_grow_radius_px = 40;
   int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
