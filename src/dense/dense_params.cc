@@ -56,6 +56,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("warp_occlusion_margin_m", &warp_occlusion_margin_m);
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
+  r.readDouble("fill_hole_max_share", &fill_hole_max_share);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
   r.readInt("carve_min_votes", &carve_min_votes);
@@ -119,6 +120,8 @@ Status DenseParams::check() const {
   need(std::isfinite(warp_occlusion_margin_m) && warp_occlusion_margin_m >= 0,
        "Dense.warp_occlusion_margin_m must be >= 0 (0: off)");
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
+  need(std::isfinite(fill_hole_max_share) && fill_hole_max_share >= 0 && fill_hole_max_share <= 1,
+       "Dense.fill_hole_max_share must be in [0, 1]");
   need(mask_backfill_refresh_keyframes >= 0 && mask_backfill_refresh_keyframes <= 50,
        "Dense.mask_backfill_refresh_keyframes must be in [0, 50]");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 
 #include <opencv2/imgproc.hpp>
 
@@ -210,6 +211,42 @@ int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels) {
       } else if (l[x] == 0 && m[x]) {
         l[x] = label;
         ++changed;
+      }
+    }
+  }
+  return changed;
+}
+
+int fillObjectHoles(double max_share, cv::Mat* labels) {
+  if (labels->empty() || max_share <= 0) return 0;
+  std::set<int> ids;
+  for (int y = 0; y < labels->rows; ++y) {
+    const int* l = labels->ptr<int>(y);
+    for (int x = 0; x < labels->cols; ++x)
+      if (l[x] > 0) ids.insert(l[x]);
+  }
+  int changed = 0;
+  for (int id : ids) {
+    const cv::Mat mine = *labels == id;
+    const cv::Rect box = cv::boundingRect(mine);
+    if (box.width < 3 || box.height < 3) continue;
+    const cv::Mat other = ~mine(box);
+    cv::Mat comp, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(other, comp, stats, centroids, 4, CV_32S);
+    const double limit = max_share * cv::countNonZero(mine(box));
+    for (int c = 1; c < n; ++c) {
+      const int x = stats.at<int>(c, cv::CC_STAT_LEFT), y = stats.at<int>(c, cv::CC_STAT_TOP);
+      const int w = stats.at<int>(c, cv::CC_STAT_WIDTH), h = stats.at<int>(c, cv::CC_STAT_HEIGHT);
+      if (x == 0 || y == 0 || x + w == box.width || y + h == box.height) continue;  // open to the outside
+      if (stats.at<int>(c, cv::CC_STAT_AREA) > limit) continue;
+      for (int yy = y; yy < y + h; ++yy) {
+        const int* cc = comp.ptr<int>(yy);
+        int* l = labels->ptr<int>(box.y + yy) + box.x;
+        for (int xx = x; xx < x + w; ++xx)
+          if (cc[xx] == c && l[xx] == 0) {
+            l[xx] = id;
+            ++changed;
+          }
       }
     }
   }

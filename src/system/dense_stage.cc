@@ -98,6 +98,7 @@ void DenseStage::process(const FrameMsg& msg) {
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
   const std::set<int> warped =
       params_.warp_keyframe_masks ? warpKeyframeMasks(msg, keyframe, depth, &lab->labels) : std::set<int>{};
+  fillObjectHoles(params_.fill_hole_max_share, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
   if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels, warped);
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);

@@ -244,3 +244,28 @@ TEST(Labels, KeyframeObjectPixelsFollowTheObjectsMotion) {
 }
 
 }  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+// Object 1: a 40 x 40 block with a small static hole (36 px, enclosed), a big one (400 px, more
+// than a quarter of its area) and a notch open to the outside; object 2 sits inside the small
+// hole's neighbour. Only the small hole's static pixels join object 1.
+TEST(Labels, SmallEnclosedStaticHolesJoinTheObject) {
+  cv::Mat labels(80, 80, CV_32S, cv::Scalar(0));
+  labels(cv::Rect(10, 10, 40, 40)).setTo(1);
+  labels(cv::Rect(14, 14, 6, 6)).setTo(0);    // small hole
+  labels(cv::Rect(26, 26, 20, 20)).setTo(0);  // big hole
+  labels(cv::Rect(22, 14, 3, 3)).setTo(2);    // another object's pixels in a hole of their own
+  labels(cv::Rect(10, 30, 8, 4)).setTo(0);    // notch from the left edge
+  cv::Mat before = labels.clone();
+  EXPECT_EQ(fillObjectHoles(0.25, &labels), 36);
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(14, 14, 6, 6)) != 1), 0) << "small hole filled";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(26, 26, 20, 20)) != 0), 0) << "big hole kept";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(10, 30, 8, 4)) != 0), 0) << "notch kept";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(22, 14, 3, 3)) != 2), 0) << "other object kept";
+  EXPECT_EQ(fillObjectHoles(0.0, &before), 0) << "off";
+}
+
+}  // namespace
+}  // namespace dymslam

@@ -78,6 +78,7 @@ struct DenseParams {
   // The back-filled masks are drawn again from the object's fused model at each of this many
   // keyframes after (its first keyframe shows a part of it only; 0: not redrawn).
   int mask_backfill_refresh_keyframes = 1;
+  double fill_hole_max_share = 0.25;  // static holes in an object's mask up to this share of its area join it (0: off)
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
   double carve_margin_disparity = 1.0;   // seen through: map disparity > observed + margin (px)

@@ -64,6 +64,11 @@ int removeOccluded(const cv::Mat& occluder, const cv::Mat& object, double margin
 // other objects are kept). Returns the number of pixels changed.
 int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels);
 
+// Static pixels (0) in holes of an object's region (enclosed by it, 4-connected, not reaching
+// the edge of its bounding box) of at most max_share of its area take its label; returns the
+// pixels changed. Votes leave holes where features on the object were called static.
+int fillObjectHoles(double max_share, cv::Mat* labels);
+
 // The 90 % rule: a superpixel labelled k keeps k only if at least `min_inside` of its pixels lie
 // inside masks[k]; objects without an entry in `masks` keep their superpixels. With
 // `own_votes` (from voteSuperpixelLabels), a superpixel holding at least `keep_votes` features
