@@ -347,9 +347,20 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.T_camera_object = obj.T_co;
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());
     o.features = std::move(feats);
-    if (reportWhenMoved(&obj, frame, &o)) out.objects.push_back(std::move(o));
-    else unreported.insert(obj.id);
+    if (reportWhenMoved(&obj, frame, &o)) {
+      // the frames it was coasted through keep their predicted poses
+      if (obj.output)
+        o.earlier.erase(std::remove_if(o.earlier.begin(), o.earlier.end(),
+                                       [&](const auto& e) { return e.first <= obj.last_output; }),
+                        o.earlier.end());
+      obj.last_output = frame.index;
+      obj.output = true;
+      out.objects.push_back(std::move(o));
+    } else {
+      unreported.insert(obj.id);
+    }
   }
+  coast(frame, &out);
   std::sort(out.objects.begin(), out.objects.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 
   // Track labels and the history snapshot.
@@ -382,6 +393,26 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       it = it->second > 0 && unreported.count(it->second) ? out.track_labels.erase(it) : std::next(it);
   }
   return out;
+}
+
+// Reported objects not in the output of this frame, seen in one of the last coast_frames
+// frames and moving steadily (pose history of 5 frames, no gap), go on at their velocity.
+void ObjectTracker::coast(const TrackedFrame& frame, ObjectFrameResult* out) {
+  if (params_.coast_frames <= 0) return;
+  for (ObjectState& obj : objects_) {
+    if (!obj.reported || !obj.output || obj.last_output >= frame.index || obj.last_seen >= frame.index ||
+        frame.index > obj.last_seen + static_cast<std::uint64_t>(params_.coast_frames) || obj.c_history.size() < 5 ||
+        obj.c_history.back().first - obj.c_history[obj.c_history.size() - 5].first != 4 || obj.last_output + 1 != frame.index)
+      continue;
+    ObjectObservation o;
+    o.id = obj.id;
+    o.T_world_object = predictWorldPose(obj, frame.index);
+    o.T_camera_object = frame.T_world_camera.inverse() * o.T_world_object;
+    o.persisted = true;
+    o.predicted = true;
+    obj.last_output = frame.index;
+    out->objects.push_back(std::move(o));
+  }
 }
 
 bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const {

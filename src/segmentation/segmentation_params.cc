@@ -47,6 +47,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("report_max_held_frames", &report_max_held_frames);
   r.readInt("report_min_frames", &report_min_frames);
   r.readInt("persist_min_features", &persist_min_features);
+  r.readInt("coast_frames", &coast_frames);
   r.readInt("persist_max_gap", &persist_max_gap);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
@@ -116,6 +117,7 @@ Status SegmentationParams::check() const {
   need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
   need(report_max_held_frames >= 1 && report_max_held_frames <= 300,
        "Segmentation.report_max_held_frames must be in [1, 300]");
+  need(coast_frames >= 0 && coast_frames <= 10, "Segmentation.coast_frames must be in [0, 10]");
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");

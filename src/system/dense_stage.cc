@@ -208,7 +208,7 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   };
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
-    if (keyframe) {
+    if (keyframe && !o.predicted) {  // (a predicted object's region is moved from its last keyframe)
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
@@ -298,6 +298,7 @@ void DenseStage::fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const c
   static_map_->update(depth, msg.left, labels, T_wc, rig_);
   if (msg.objects) {
     for (const auto& o : msg.objects->objects) {
+      if (o.predicted) continue;  // its pixels are its last keyframe's, moved with a prediction
       auto& model = models_[o.id];
       if (!model) model = std::make_unique<ObjectModel>(o.id, params_);
       model->integrate(depth, msg.left, labels, T_wc, o.T_world_object, rig_);

@@ -217,6 +217,7 @@ struct System::Impl {
   // labelled with the object; the mapper's local BA then runs on that map's window.
   void mapObjects(const TrackedFrame& kf, const ObjectFrameResult& objects, const std::atomic<bool>* abort) {
     for (const ObjectObservation& o : objects.objects) {
+      if (o.predicted) continue;  // no features of it in this keyframe
       auto [it, fresh] = object_maps.emplace(o.id, MapId());
       if (fresh) it->second = atlas.createMap(o.id);
       TrackedFrame in_object = kf;

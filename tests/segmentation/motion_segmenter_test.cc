@@ -135,11 +135,12 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.report_min_motion_m = -0.01;
   q.report_max_held_frames = 0;
   q.report_min_frames = 0;
+  q.coast_frames = -1;
   q.confirm_window_frames = 0;
   const Status c = q.check();
   for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames", "backfill_grow_radius_px",
                           "persist_min_turn_deg", "gap_fill_frames", "gap_fill_max_velocity_change_m",
-                          "report_min_motion_m", "report_max_held_frames", "report_min_frames", "confirm_window_frames"})
+                          "report_min_motion_m", "report_max_held_frames", "report_min_frames", "coast_frames", "confirm_window_frames"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 

@@ -433,6 +433,7 @@ TEST(ObjectTracker, ShortGapIsFilledWhenTheObjectIsFoundAgain) {
     return seq;
   };
   SegmentationParams sp = synthParams();
+  sp.coast_frames = 0;  // (see ObjectIsCoastedThroughTheFirstFramesItIsNotSeen)
   test::SynthObject b;
   auto seq = make(&b);
   const Refound r = findAgain(*seq, sp);
@@ -449,10 +450,58 @@ TEST(ObjectTracker, ShortGapIsFilledWhenTheObjectIsFoundAgain) {
 
   // Without the fill no tracks cross the occlusion: the hidden frames stay without poses.
   sp.gap_fill_frames = 0;
+  sp.coast_frames = 0;
   auto seq2 = make(&b);
   const Refound r2 = findAgain(*seq2, sp);
   ASSERT_TRUE(r2.found);
   EXPECT_TRUE(r2.obs.earlier.empty() || r2.obs.earlier.front().first > r2.last_seen + 1);
+}
+
+// An object hidden from frame 10 to 14: in its first coast_frames (2) hidden frames it keeps
+// going at its velocity (predicted, no features); when found again, the frames after those
+// get the recovered poses, so no frame has two.
+TEST(ObjectTracker, ObjectIsCoastedThroughTheFirstFramesItIsNotSeen) {
+  for (const int coast : {2, 0}) {
+    test::SyntheticSequence seq(11, 0.5);
+    seq.with_descriptors = true;
+    seq.addStatic(500);
+    test::SynthObject b = test::drivingBox(seq.rng(), 1, 80);
+    b.hidden_from = 10;
+    b.hidden_to = 14;
+    seq.addObject(b);
+    SegmentationParams sp = synthParams();
+    sp.coast_frames = coast;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::map<std::uint64_t, int> poses;  // frame -> poses output for it
+    std::map<std::uint64_t, SE3> predicted;
+    std::optional<SE3> X;  // the estimate's offset on the object
+    for (int f = 0; f < 25; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects) {
+        for (const auto& e : o.earlier) ++poses[e.first];
+        ++poses[static_cast<std::uint64_t>(f)];
+        if (o.predicted) {
+          EXPECT_TRUE(o.features.empty());
+          predicted[static_cast<std::uint64_t>(f)] = o.T_world_object;
+        } else if (f == 9) {
+          X = b.pose(f).inverse() * o.T_world_object;
+        }
+      }
+    }
+    for (const auto& [f, n] : poses) EXPECT_EQ(n, 1) << "frame " << f;
+    if (coast == 0) {
+      EXPECT_TRUE(predicted.empty());
+      continue;
+    }
+    ASSERT_TRUE(X) << "not tracked in frame 9";
+    ASSERT_EQ(predicted.size(), 2u);
+    EXPECT_EQ(predicted.begin()->first, 10u);
+    EXPECT_EQ(predicted.rbegin()->first, 11u);
+    for (const auto& [f, T] : predicted)
+      EXPECT_LT((T.translation() - (b.pose(static_cast<int>(f)) * *X).translation()).norm(), 0.1) << "frame " << f;
+  }
 }
 
 }  // namespace

@@ -38,6 +38,9 @@ struct ObjectObservation {
   bool first_sight = false;                // the object got its id in this frame
   bool reacquired = false;                 // seen again after frames without it
   bool persisted = false;                  // no motion cluster this frame: kept by its labelled tracks
+  // Not seen this frame (up to coast_frames after it was last seen, moving steadily): the
+  // pose is its constant-velocity prediction, and it has no features.
+  bool predicted = false;
   // First sight or seen again: its poses in the frames before (since it was last seen),
   // recovered from the recent samples of its feature tracks, and, seen again after a short
   // gap, interpolated over the rest of the gap (oldest first; frame index, T_world_object).
@@ -84,6 +87,8 @@ class ObjectTracker {
     std::deque<std::pair<std::uint64_t, SE3>> held;       // its poses not reported yet (oldest first)
     std::uint64_t first_index = 0;                        // the frame of its first pose
     bool static_region = false;                           // it did not move in time: never reported
+    std::uint64_t last_output = 0;                        // the last frame it is in the output for
+    bool output = false;                                  // ... set
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -114,6 +119,7 @@ class ObjectTracker {
   // frame that shows it also carries the poses held back before (in o->earlier, as a first
   // sight).
   bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const;
+  void coast(const TrackedFrame& frame, ObjectFrameResult* out);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,

@@ -71,6 +71,9 @@ struct SegmentationParams {
   // stopped object), while at least persist_min_features of them fit its pose (0: off).
   int persist_min_features = 6;
   int persist_max_gap = 5;          // ... up to this many frames after it was last seen
+  // An object not seen, in the frames just after it was (at most this many), gets its
+  // constant-velocity pose when it moved steadily before (0: off).
+  int coast_frames = 2;
   double persist_min_motion_m = 0.05;  // ... unless it moved less over 15 frames without a cluster
   double persist_min_turn_deg = 20;    // and turned less
   double object_search_radius_px = 8;  // stored points searched by projection (0: off; x2.5 after a gap)
