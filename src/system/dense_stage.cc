@@ -255,6 +255,11 @@ void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std:
   while (static_cast<int>(kept_masks_.size()) > params_.mask_backfill_frames) kept_masks_.erase(kept_masks_.begin());
 }
 
+void DenseStage::rewriteMask(std::uint64_t index, cv::Mat* labels) const {
+  fillObjectHoles(params_.fill_hole_max_share, labels);
+  orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(index) + ".png", *labels));
+}
+
 std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
                                                   std::uint64_t index) {
   std::set<std::uint64_t> filled;
@@ -266,7 +271,7 @@ std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eige
     filled.insert(f);
     const SE3 T_cw = k.T_world_camera.inverse();
     if (replaceObjectRegion(warpedMaskBehindStatic(points_object, T_cw * it->second, static_points_, T_cw), id, &k.labels) > 0)
-      orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
+      rewriteMask(f, &k.labels);
   }
   return filled;
 }
@@ -284,7 +289,7 @@ void DenseStage::refreshBackfill() {
         if (T == k.T_world_object.end()) continue;
         const SE3 T_cw = k.T_world_camera.inverse();
         if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_cw * T->second, it->second.static_world, T_cw), id, &k.labels) > 0)
-          orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(f) + ".png", k.labels));
+          rewriteMask(f, &k.labels);
       }
       --it->second.left;
     }

@@ -66,8 +66,11 @@ class DenseStage {
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
   // a pose and was not yet warped; rewrites them. Returns those frames.
   std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
-  // The back-filled masks of the objects in refresh_ drawn again from their models (after a fusion).
+  // The back-filled masks of the objects in refresh_ drawn again from their keyframe pixels so
+  // far (after a fusion).
   void refreshBackfill();
+  // A kept mask changed by the back-fill: its holes filled, written again.
+  void rewriteMask(std::uint64_t index, cv::Mat* labels) const;
   // Keyframe points of an object moved into a frame: its mask there.
   cv::Mat warpedMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object) const;
   // ... less the pixels behind a keyframe's static surface (world points) seen from that camera
