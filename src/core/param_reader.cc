@@ -1,8 +1,28 @@
 #include "dymslam/core/param_reader.h"
 
 namespace dymslam {
+namespace {
+thread_local ParamKeyLog* key_log = nullptr;
+}  // namespace
+
+ParamKeyLog::ParamKeyLog() : outer_(key_log) { key_log = this; }
+ParamKeyLog::~ParamKeyLog() { key_log = outer_; }
+
+std::vector<std::string> unknownKeys(const cv::FileNode& root, const std::vector<std::string>& prefixes,
+                                     const std::set<std::string>& known) {
+  std::vector<std::string> out;
+  if (root.empty() || !root.isMap()) return out;
+  for (const std::string& key : root.keys())
+    for (const std::string& p : prefixes)
+      if (key.compare(0, p.size(), p) == 0 && !known.count(key)) {
+        out.push_back(key);
+        break;
+      }
+  return out;
+}
 
 cv::FileNode ParamReader::node(const char* name) const {
+  if (key_log) key_log->add(prefix_ + name);
   if (root_.empty() || !root_.isMap()) return cv::FileNode();
   return root_[prefix_ + name];
 }

@@ -10,6 +10,7 @@ namespace dymslam {
 
 Status SystemParams::load(const cv::FileNode& root) {
   std::vector<std::string> errors;
+  const ParamKeyLog log;  // the keys the modules read, for the check of unknown keys below
   ParamReader r(root, "System.");
   int capacity = static_cast<int>(queue_capacity);
   r.readInt("queue_capacity", &capacity);
@@ -32,6 +33,11 @@ Status SystemParams::load(const cv::FileNode& root) {
   errors = r.errors();
   for (Status s : {tracker.load(root), mapping.load(root), segmenter.load(root), dense_params.load(root)})
     if (!s) errors.push_back(s.message());
+  // keys in the modules' sections that none of them reads (other sections, e.g. Camera., are
+  // for the calibration readers)
+  for (const std::string& k :
+       unknownKeys(root, {"System.", "Tracker.", "LocalMapping.", "Segmentation.", "Dense."}, log.keys()))
+    errors.push_back(k + " is not a setting (misspelt?)");
   if (!errors.empty()) return Error{joinMessages("", errors)};
   return check();
 }

@@ -153,6 +153,25 @@ TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
   EXPECT_TRUE(loadSystemParams("").ok());
 }
 
+// A key in a module's section that no module reads (misspelt) is an error; keys of other
+// sections (the camera's, for the calibration reader) are not the modules' business.
+TEST(SystemParamsTest, MisspeltKeysAreReported) {
+  const std::string path = tmp("params_misspelt.yaml");
+  ASSERT_TRUE(writeFileAtomic(path,
+                              "%YAML:1.0\nSegmentation.min_objekt_features: 3\nDense.fill_hole_max_share: 0.1\n"
+                              "Tracker.n_feature: 100\nCamera.fx: 350.0\n"));
+  auto p = loadSystemParams(path);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.message().find("Segmentation.min_objekt_features"), std::string::npos) << p.message();
+  EXPECT_NE(p.message().find("Tracker.n_feature "), std::string::npos) << p.message();
+  EXPECT_EQ(p.message().find("Dense.fill_hole_max_share"), std::string::npos) << p.message();
+  EXPECT_EQ(p.message().find("Camera.fx"), std::string::npos) << p.message();
+  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nDense.fill_hole_max_share: 0.1\nCamera.fx: 350.0\n"));
+  auto q = loadSystemParams(path);
+  ASSERT_TRUE(q.ok()) << q.message();
+  EXPECT_DOUBLE_EQ(q->dense_params.fill_hole_max_share, 0.1);
+}
+
 }  // namespace
 }  // namespace dymslam
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,26 @@ class ParamReader {
   std::string prefix_;
   std::vector<std::string> errors_;
 };
+
+// While one lives, the keys that ParamReaders on this thread look up are recorded (to find the
+// keys of a settings file that no module reads: a misspelt key would otherwise be ignored).
+class ParamKeyLog {
+ public:
+  ParamKeyLog();
+  ~ParamKeyLog();
+  ParamKeyLog(const ParamKeyLog&) = delete;
+  ParamKeyLog& operator=(const ParamKeyLog&) = delete;
+  const std::set<std::string>& keys() const { return keys_; }
+  void add(const std::string& key) { keys_.insert(key); }
+
+ private:
+  std::set<std::string> keys_;
+  ParamKeyLog* outer_;
+};
+
+// The top-level keys of `root` that start with one of `prefixes` and are not in `known`.
+std::vector<std::string> unknownKeys(const cv::FileNode& root, const std::vector<std::string>& prefixes,
+                                     const std::set<std::string>& known);
 
 // Joins messages with "; " after `head` (empty list: empty string).
 std::string joinMessages(const std::string& head, const std::vector<std::string>& messages);
