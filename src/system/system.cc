@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <map>
 #include <optional>
 #include <set>
@@ -51,7 +52,12 @@ struct KeyframeJob {
 };
 using KeyframeMsg = std::shared_ptr<const KeyframeJob>;
 using MapUpdateMsg = std::shared_ptr<const MapUpdate>;
-using LabelsMsg = std::shared_ptr<const std::map<long, int>>;
+// The segmentation's track labels of one frame, fed back to tracking.
+struct TrackLabels {
+  std::uint64_t index = 0;
+  std::map<long, int> labels;  // track -> 0 static / object id
+};
+using LabelsMsg = std::shared_ptr<const TrackLabels>;
 template <class T>
 using Queue = SpscQueue<T>;
 }  // namespace
@@ -86,8 +92,10 @@ struct System::Impl {
       segmentation = std::make_unique<PipelineModule<FrameMsg, FrameMsg>>(
           "segmentation", [this](FrameMsg&& m) { return segment(std::move(m)); }, tracked, profiler);
       segmentation->addOutput<LabelsMsg>(labels_feedback, [](const FrameMsg& m) -> std::optional<LabelsMsg> {
-        if (!m.objects) return std::nullopt;
-        return std::make_shared<const std::map<long, int>>(m.objects->track_labels);
+        TrackLabels l;  // (empty for a frame without objects: it still says the frame is done)
+        l.index = m.index;
+        if (m.objects) l.labels = m.objects->track_labels;
+        return std::make_shared<const TrackLabels>(std::move(l));
       });
       modules.push_back(segmentation.get());
       last = segmentation.get();
@@ -151,14 +159,32 @@ struct System::Impl {
     for (ModuleBase* m : modules) m->setStopToken(token);
   }
 
+  // The newest labels from the segmentation; threaded with wait_for_labels, those of the last
+  // frame sent to it (waiting up to 0.5 s: the run goes on without them rather than stall).
+  void applyLabels() {
+    std::optional<LabelsMsg> l = labels_feedback->tryPopLatest();
+    if (l) {
+      tracker.setStaticLabels((*l)->labels);
+      labels_index = (*l)->index;
+    }
+    if (options.sequential || !params.wait_for_labels || !sent_any) return;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+    while ((!labels_index || *labels_index < last_sent) && std::chrono::steady_clock::now() < deadline) {
+      if (auto m = labels_feedback->popFor(std::chrono::milliseconds(20))) {
+        tracker.setStaticLabels((*m)->labels);
+        labels_index = (*m)->index;
+      } else if (labels_feedback->closed()) {
+        return;
+      }
+    }
+  }
+
   std::optional<FrameMsg> track(InputFrame&& in) {
     FrameMsg out;
     out.index = in.frame.index;
     out.timestamp = in.frame.timestamp;
     out.skipped = in.skipped;
-    if (labels_feedback) {
-      if (auto l = labels_feedback->tryPopLatest()) tracker.setStaticLabels(**l);
-    }
+    if (labels_feedback) applyLabels();
     if (map_updates) {
       auto u = map_updates->tryPopLatest();  // drained either way
       if (u && params.map_feedback) tracker.applyMapPoints((*u)->points);
@@ -170,6 +196,8 @@ struct System::Impl {
       out.left = in.frame.left;
       out.right = in.frame.right;
     }
+    last_sent = out.index;
+    sent_any = true;
     return out;
   }
 
@@ -296,6 +324,9 @@ struct System::Impl {
   std::shared_ptr<Queue<InputFrame>> input;
   std::shared_ptr<Queue<FrameMsg>> tracked, to_dense, to_sink;
   std::shared_ptr<Queue<LabelsMsg>> labels_feedback;
+  std::optional<std::uint64_t> labels_index;  // the frame of the labels applied last (tracking thread)
+  std::uint64_t last_sent = 0;                // the last frame tracking sent on (tracking thread)
+  bool sent_any = false;
   std::shared_ptr<Queue<KeyframeMsg>> keyframes;
   std::shared_ptr<Queue<MapUpdateMsg>> map_updates;
   std::unique_ptr<PipelineModule<InputFrame, FrameMsg>> tracking;

@@ -17,6 +17,7 @@ Status SystemParams::load(const cv::FileNode& root) {
   if (capacity < 1) r.fail("queue_capacity", "must be >= 1");
   else queue_capacity = static_cast<std::size_t>(capacity);
   r.readBool("local_mapping", &local_mapping);
+  r.readBool("wait_for_labels", &wait_for_labels);
   r.readBool("map_feedback", &map_feedback);
   r.readInt("mapping_min_frames", &mapping_min_frames);
   if (mapping_min_frames < 1) r.fail("mapping_min_frames", "must be >= 1");

@@ -112,6 +112,13 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   }
   // The camera moves forward (+z) about 4.6 cm per frame on this sequence.
   EXPECT_GT(ta->back().T.translation().z(), 0.5);
+  // Threaded, tracking waits for the segmentation's labels of the frame before
+  // (System.wait_for_labels), as in sequential mode: the objects come out the same.
+  const auto obj_a = readFile(tmp("seq_a") + "/objects/1/trajectory_tum.txt");
+  const auto obj_t = readFile(tmp("thr") + "/objects/1/trajectory_tum.txt");
+  ASSERT_TRUE(obj_a.ok() && obj_t.ok());
+  EXPECT_FALSE(obj_a->empty());
+  EXPECT_EQ(*obj_a, *obj_t);
 }
 
 TEST(SystemTest, SkippedFrameKeepsOneKittiLinePerInputFrame) {
