@@ -349,12 +349,11 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.features = std::move(feats);
     if (reportWhenMoved(&obj, frame, &o)) {
       // the frames it was coasted through keep their predicted poses
-      if (obj.output)
+      if (obj.last_output)
         o.earlier.erase(std::remove_if(o.earlier.begin(), o.earlier.end(),
-                                       [&](const auto& e) { return e.first <= obj.last_output; }),
+                                       [&](const auto& e) { return e.first <= *obj.last_output; }),
                         o.earlier.end());
       obj.last_output = frame.index;
-      obj.output = true;
       out.objects.push_back(std::move(o));
     } else {
       unreported.insert(obj.id);
@@ -400,9 +399,10 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
 void ObjectTracker::coast(const TrackedFrame& frame, ObjectFrameResult* out) {
   if (params_.coast_frames <= 0) return;
   for (ObjectState& obj : objects_) {
-    if (!obj.reported || !obj.output || obj.last_output >= frame.index || obj.last_seen >= frame.index ||
+    // (output in the frame before, seen within coast_frames, 5 poses without a gap)
+    if (!obj.reported || !obj.last_output || *obj.last_output + 1 != frame.index || obj.last_seen >= frame.index ||
         frame.index > obj.last_seen + static_cast<std::uint64_t>(params_.coast_frames) || obj.c_history.size() < 5 ||
-        obj.c_history.back().first - obj.c_history[obj.c_history.size() - 5].first != 4 || obj.last_output + 1 != frame.index)
+        obj.c_history.back().first - obj.c_history[obj.c_history.size() - 5].first != 4)
       continue;
     ObjectObservation o;
     o.id = obj.id;

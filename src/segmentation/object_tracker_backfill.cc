@@ -39,18 +39,16 @@ struct Sample {
   const Eigen::Vector3d* p;  // camera frame of that frame
 };
 
-// Whether p (camera frame) lies within radius_px in the image and depth_m in depth of one of
-// `members` (camera-frame points of the same frame).
-bool nearAny(const StereoRig& rig, const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& members,
-             double radius_px, double depth_m) {
+// Whether p (camera frame) lies within radius_px in the image and depth_m in depth of one of the
+// members, given by their (u_l, v, u_r) and depths in the same frame.
+bool nearAny(const StereoRig& rig, const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& member_uvr,
+             const std::vector<double>& member_z, double radius_px, double depth_m) {
   Eigen::Vector3d uvr;
   if (!projectStereoUvr(rig, p, &uvr)) return false;
-  for (const Eigen::Vector3d& q : members) {
-    if (std::abs(q.z() - p.z()) > depth_m) continue;
-    Eigen::Vector3d w;
-    if (!projectStereoUvr(rig, q, &w)) continue;
-    if ((w.head<2>() - uvr.head<2>()).squaredNorm() <= radius_px * radius_px) return true;
-  }
+  for (std::size_t k = 0; k < member_uvr.size(); ++k)
+    if (std::abs(member_z[k] - p.z()) <= depth_m &&
+        (member_uvr[k].head<2>() - uvr.head<2>()).squaredNorm() <= radius_px * radius_px)
+      return true;
   return false;
 }
 
@@ -61,9 +59,9 @@ bool nearAny(const StereoRig& rig, const Eigen::Vector3d& p, const std::vector<E
 // tracks; each earlier frame with enough of them gets the pose that aligns the points to those
 // samples (refined by stereo reprojection), back until a frame falls short or does not fit.
 // Going back, tracks that end before this frame join the object's points: within
-// backfill_grow_radius_px (image) and grow_depth_m of one of its points in that frame, and moving with the object up to their latest
-// sample (by grow_margin_px better than with the static world), so the poses reach back
-// beyond the life of this frame's tracks.
+// backfill_grow_radius_px (image) and grow_depth_m of one of its points in that frame, and
+// moving with the object up to their latest sample (by grow_margin_px better than with the
+// static world), so the poses reach back beyond the life of this frame's tracks.
 std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
                                                                        const std::vector<int>& feats, const StereoRig& rig,
                                                                        std::optional<std::uint64_t> last_seen) const {
@@ -105,7 +103,8 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
       const auto m = is_mine.find(s.track);
       if (m != is_mine.end()) at_j[m->second] = s.p;
     }
-    std::vector<Eigen::Vector3d> src, obs, members;
+    std::vector<Eigen::Vector3d> src, obs;  // object points, their (u_l, v, u_r) in frame j
+    std::vector<double> obs_z;              // and depths there
     std::vector<std::size_t> src_member;
     for (std::size_t k = 0; k < mine.size(); ++k) {
       Eigen::Vector3d uvr;
@@ -113,7 +112,7 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
       src.push_back(mine[k].point());
       src_member.push_back(k);
       obs.push_back(uvr);
-      members.push_back(*at_j[k]);
+      obs_z.push_back(at_j[k]->z());
     }
     const std::size_t min_features = static_cast<std::size_t>(params_.persist_min_features);
     if (src.size() < min_features) break;
@@ -154,7 +153,7 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
       }
       Eigen::Vector3d obs_k;
       if (!p_k || !projectStereoUvr(rig, *p_k, &obs_k)) continue;
-      if (!nearAny(rig, *s.p, members, params_.backfill_grow_radius_px, params_.grow_depth_m)) continue;
+      if (!nearAny(rig, *s.p, obs, obs_z, params_.backfill_grow_radius_px, params_.grow_depth_m)) continue;
       const double r_obj = stereoReprojectionError(rig, T_co_k * T_oc_j, *s.p, obs_k);
       const double r_ego = stereoReprojectionError(rig, T_wc_k.inverse() * T_wc_j, *s.p, obs_k);
       if (r_obj > params_.object_huber_px || r_obj + params_.grow_margin_px > r_ego) continue;

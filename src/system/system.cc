@@ -167,9 +167,9 @@ struct System::Impl {
       tracker.setStaticLabels((*l)->labels);
       labels_index = (*l)->index;
     }
-    if (options.sequential || !params.wait_for_labels || !sent_any) return;
+    if (options.sequential || !params.wait_for_labels || !last_sent) return;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-    while ((!labels_index || *labels_index < last_sent) && std::chrono::steady_clock::now() < deadline) {
+    while ((!labels_index || *labels_index < *last_sent) && std::chrono::steady_clock::now() < deadline) {
       if (auto m = labels_feedback->popFor(std::chrono::milliseconds(20))) {
         tracker.setStaticLabels((*m)->labels);
         labels_index = (*m)->index;
@@ -197,7 +197,6 @@ struct System::Impl {
       out.right = in.frame.right;
     }
     last_sent = out.index;
-    sent_any = true;
     return out;
   }
 
@@ -325,8 +324,7 @@ struct System::Impl {
   std::shared_ptr<Queue<FrameMsg>> tracked, to_dense, to_sink;
   std::shared_ptr<Queue<LabelsMsg>> labels_feedback;
   std::optional<std::uint64_t> labels_index;  // the frame of the labels applied last (tracking thread)
-  std::uint64_t last_sent = 0;                // the last frame tracking sent on (tracking thread)
-  bool sent_any = false;
+  std::optional<std::uint64_t> last_sent;     // the last frame tracking sent on (tracking thread)
   std::shared_ptr<Queue<KeyframeMsg>> keyframes;
   std::shared_ptr<Queue<MapUpdateMsg>> map_updates;
   std::unique_ptr<PipelineModule<InputFrame, FrameMsg>> tracking;

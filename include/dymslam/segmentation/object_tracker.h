@@ -87,8 +87,7 @@ class ObjectTracker {
     std::deque<std::pair<std::uint64_t, SE3>> held;       // its poses not reported yet (oldest first)
     std::uint64_t first_index = 0;                        // the frame of its first pose
     bool static_region = false;                           // it did not move in time: never reported
-    std::uint64_t last_output = 0;                        // the last frame it is in the output for
-    bool output = false;                                  // ... set
+    std::optional<std::uint64_t> last_output;             // the last frame it is in the output for
   };
   struct Snapshot {
     std::uint64_t index = 0;
