@@ -144,11 +144,14 @@ int main(int argc, char** argv) {
     LOG_ERROR << camera.message();
     return 2;
   }
-  auto writer = RunWriter::create(output);
+  int earlier_outputs = 0;
+  auto writer = RunWriter::create(output, &earlier_outputs);
   if (!writer) {
     LOG_ERROR << writer.message();
     return 2;
   }
+  if (earlier_outputs > 0)
+    LOG_INFO << "removed " << earlier_outputs << " output files of an earlier run from " << output;
   std::unique_ptr<KittiRecorder> recorder;
   if (!record.empty()) {
     auto r = KittiRecorder::create(record, rig, record_format);

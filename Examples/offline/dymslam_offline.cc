@@ -57,11 +57,14 @@ int main(int argc, char** argv) {
     LOG_ERROR << params.message();
     return 2;
   }
-  auto writer = RunWriter::create(output);
+  int earlier_outputs = 0;
+  auto writer = RunWriter::create(output, &earlier_outputs);
   if (!writer) {
     LOG_ERROR << writer.message();
     return 2;
   }
+  if (earlier_outputs > 0)
+    LOG_INFO << "removed " << earlier_outputs << " output files of an earlier run from " << output;
   const std::size_t n = max_frames > 0 ? std::min<std::size_t>(s.size(), max_frames) : s.size();
   const StereoRig& rig = s.rig();
   LOG_INFO << "sequence " << sequence << " (" << s.format() << "): " << s.size() << " frames, "

@@ -1,8 +1,11 @@
 #include "dymslam/output/run_writer.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,9 +31,60 @@ Status LineFile::append(const std::string& line) {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<RunWriter>> RunWriter::create(const std::string& dir) {
+namespace {
+
+bool allDigits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
+// Removes the files an earlier run left in `dir` that this run may not write again (an
+// object id it does not find, a frame it does not reach): the per-object and per-frame
+// outputs and the reports. Only names of the run's own outputs are touched.
+Status clearEarlierOutputs(const std::string& dir, int* removed) {
+  namespace fs = std::filesystem;
+  std::error_code ec;     // queries (a missing path is not a failure)
+  std::error_code fail;   // removals
+  auto drop = [&](const fs::path& p) {
+    if (!fs::is_regular_file(p, ec)) return;
+    std::error_code e;
+    if (fs::remove(p, e)) ++*removed;
+    else if (e) fail = e;
+  };
+  for (const char* name : {"static_map.ply", "summary.json", "timing.json", "capture.json", "capture_frames.txt"})
+    drop(fs::path(dir) / name);
+  auto files_in = [&](const fs::path& sub, const char* ext) {
+    if (!fs::is_directory(sub, ec)) return;
+    std::vector<fs::path> found;
+    for (const auto& e : fs::directory_iterator(sub, ec))
+      if (e.path().extension() == ext && allDigits(e.path().stem().string())) found.push_back(e.path());
+    for (const auto& p : found) drop(p);
+  };
+  files_in(fs::path(dir) / "masks", ".png");
+  files_in(fs::path(dir) / "scene", ".ply");
+  const fs::path objects = fs::path(dir) / "objects";
+  if (fs::is_directory(objects, ec)) {
+    std::vector<fs::path> ids;
+    for (const auto& e : fs::directory_iterator(objects, ec))
+      if (e.is_directory(ec) && allDigits(e.path().filename().string())) ids.push_back(e.path());
+    for (const auto& d : ids) {
+      drop(d / "trajectory_tum.txt");
+      drop(d / "model.ply");
+      if (fs::is_empty(d, ec)) fs::remove(d, ec);
+    }
+  }
+  if (fail) return Error{"cannot remove the earlier outputs in '" + dir + "': " + fail.message()};
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<RunWriter>> RunWriter::create(const std::string& dir, int* earlier_removed) {
   Status s = makeDirs(dir);
   if (!s) return Error{s.message()};
+  int removed = 0;
+  s = clearEarlierOutputs(dir, &removed);
+  if (!s) return Error{s.message()};
+  if (earlier_removed) *earlier_removed = removed;
   std::unique_ptr<RunWriter> w(new RunWriter(dir));
   auto tum = LineFile::open(dir + "/camera_tum.txt");
   if (!tum) return tum.error();

@@ -61,6 +61,35 @@ TEST_F(RunWriterTest, ObjectTrajectoriesGetTheirOwnDirectory) {
   EXPECT_FALSE((*w)->writeObjectPose(0, 0.5, SE3::Identity()));
 }
 
+TEST_F(RunWriterTest, OutputsOfAnEarlierRunAreRemovedAndOtherFilesKept) {
+  namespace fs = std::filesystem;
+  {
+    auto w = RunWriter::create(dir_);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE((*w)->writeObjectPose(2, 0.5, SE3::Identity()));
+    ASSERT_TRUE((*w)->writeObjectPose(5, 0.5, SE3::Identity()));
+  }
+  fs::create_directories(dir_ + "/masks");
+  std::ofstream(dir_ + "/masks/000007.png") << "x";
+  std::ofstream(dir_ + "/masks/notes.txt") << "mine";
+  std::ofstream(dir_ + "/objects/5/model.ply") << "x";
+  std::ofstream(dir_ + "/objects/5/mine.txt") << "mine";
+  std::ofstream(dir_ + "/static_map.ply") << "x";
+  std::ofstream(dir_ + "/README.txt") << "mine";
+  int removed = -1;
+  auto w = RunWriter::create(dir_, &removed);
+  ASSERT_TRUE(w.ok());
+  EXPECT_EQ(removed, 5);  // 2 trajectories, a model, a mask, the static map
+  EXPECT_FALSE(fs::exists(dir_ + "/objects/2"));
+  EXPECT_FALSE(fs::exists(dir_ + "/objects/5/trajectory_tum.txt"));
+  EXPECT_FALSE(fs::exists(dir_ + "/masks/000007.png"));
+  EXPECT_FALSE(fs::exists(dir_ + "/static_map.ply"));
+  EXPECT_TRUE(fs::exists(dir_ + "/objects/5/mine.txt"));
+  EXPECT_TRUE(fs::exists(dir_ + "/masks/notes.txt"));
+  EXPECT_TRUE(fs::exists(dir_ + "/README.txt"));
+  EXPECT_TRUE(fs::exists(dir_ + "/camera_tum.txt"));
+}
+
 TEST_F(RunWriterTest, TimingAndSummaryJson) {
   auto w = RunWriter::create(dir_);
   ASSERT_TRUE(w.ok());

@@ -47,8 +47,11 @@ struct RunSummary {
 
 class RunWriter {
  public:
-  // Creates the output directory (error if it cannot be created or written).
-  static Result<std::unique_ptr<RunWriter>> create(const std::string& dir);
+  // Creates the output directory (error if it cannot be created or written). Outputs of an
+  // earlier run there (masks/NNNNNN.png, scene/NNNNNN.ply, objects/<id>/, static_map.ply, the
+  // JSON reports) are removed first, so none is taken for this run's; their count goes to
+  // `earlier_removed`. Other files are left alone.
+  static Result<std::unique_ptr<RunWriter>> create(const std::string& dir, int* earlier_removed = nullptr);
 
   // Camera pose of one input frame (T_world_camera). `estimated` is false for a
   // frame without an estimate (it then gets only its camera_kitti.txt line, the
