@@ -9,5 +9,6 @@ add_library(dymslam_segmentation
   object_tracker.cc
   object_tracker_pose.cc
   object_tracker_backfill.cc
+  object_tracker_merge.cc
 )
 target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping)

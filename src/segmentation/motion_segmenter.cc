@@ -175,16 +175,19 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
     res = segment(frame, rig, prior, prior ? &drifting : nullptr);
   }
   res.drifting = drifting;
-  if (params_.long_baseline_frames > 1 && frame.state != TrackingState::kInit) addLongBaselineClusters(frame, rig, &res);
+  if (frame.state != TrackingState::kInit)
+    for (int L : {params_.long_baseline_frames, params_.mid_baseline_frames})
+      if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), &res);
   history_.push_back(std::move(cur));
-  while (history_.size() > std::max<std::uint64_t>(K, params_.long_baseline_frames)) history_.pop_front();
+  const std::uint64_t keep = std::max<std::uint64_t>(
+      K, static_cast<std::uint64_t>(std::max(params_.long_baseline_frames, params_.mid_baseline_frames)));
+  while (history_.size() > keep) history_.pop_front();
   return res;
 }
 
-void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig,
+void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L,
                                               SegmentationResult* res) const {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t L = static_cast<std::uint64_t>(params_.long_baseline_frames);
   const PastFrame* old = nullptr;
   for (const PastFrame& h : history_)
     if (h.index + L == frame.index) old = &h;
@@ -205,10 +208,11 @@ void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const S
       ++n;
     }
   }
-  res->n_long_candidates = n;
+  res->n_long_candidates += n;
   SegmentationParams p = params_;
   p.inlier_threshold_px = params_.long_inlier_threshold_px;
   p.long_baseline_frames = 0;
+  p.mid_baseline_frames = 0;
   MotionSegmenter second(p);
   const SegmentationResult r2 = second.segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera, nullptr);
   for (const MotionCluster& c : r2.clusters) {

@@ -46,6 +46,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   };
   std::vector<Assigned> votes;
   std::vector<int> cluster_obj(seg.clusters.size(), -1);  // cluster -> objects_ index
+  std::vector<int> voted(seg.clusters.size(), -1);        // cluster -> objects_ index its tracks vote for
   std::unordered_map<int, int> id_index;
   for (std::size_t k = 0; k < objects_.size(); ++k) id_index[objects_[k].id] = static_cast<int>(k);
 
@@ -70,8 +71,10 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         bw = weight;
         best = id;
       }
-    if (best > 0 && bw >= params_.min_vote_weight && bw >= 0.5 * v_static)
+    if (best > 0 && bw >= params_.min_vote_weight && bw >= 0.5 * v_static) {
       votes.push_back({static_cast<int>(c), id_index.at(best), bw});
+      voted[c] = id_index.at(best);
+    }
   }
   std::stable_sort(votes.begin(), votes.end(), [](const Assigned& a, const Assigned& b) { return a.weight > b.weight; });
   std::vector<std::vector<int>> obj_clusters(objects_.size());
@@ -105,7 +108,8 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       // only a fragment that moves like the object's cluster
       const std::optional<Eigen::Vector3d> v_o = clusterVelocity(frame, seg.clusters[obj_clusters[k][0]]);
       if (v_c && v_o && !velocitiesAgree(*v_c, *v_o, 0.3, 0.01)) continue;
-      const double d = (cw - assigned_centroid[k]).norm();
+      // (near, or its tracks vote for the object: a part of it the engine keeps apart)
+      const double d = voted[c] == static_cast<int>(k) ? 0.0 : (cw - assigned_centroid[k]).norm();
       if (d < params_.reacquire_radius_m && d < best_d) {
         best_d = d;
         found = static_cast<int>(k);
@@ -216,6 +220,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
 
   // Poses of the objects seen in this frame.
   std::unordered_set<int> unreported;  // ids seen but not shown yet (they have not moved)
+  std::vector<int> merged;             // ids found to be parts of others
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     ObjectState& obj = objects_[k];
     const bool has_cluster = !obj_clusters[k].empty();
@@ -347,7 +352,27 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.T_camera_object = obj.T_co;
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());
     o.features = std::move(feats);
-    if (reportWhenMoved(&obj, frame, &o)) {
+    const bool reported_before = obj.reported;
+    if (reportWhenMoved(&obj, frame, &o) && !reported_before) {
+      const int into = duplicateOf(o, frame, rig, out);
+      if (into > 0) {  // a part of `into`: its features and tracks join it, and it is gone
+        for (ObjectObservation& a : out.objects)
+          if (a.id == into) {
+            a.features.insert(a.features.end(), o.features.begin(), o.features.end());
+            std::sort(a.features.begin(), a.features.end());
+            a.features.erase(std::unique(a.features.begin(), a.features.end()), a.features.end());
+          }
+        for (int i : o.features) out.feature_labels[i] = into;
+        for (int& l : out.feature_labels)
+          if (l == obj.id) l = into;
+        for (Snapshot& s : history_)
+          for (auto& [t, l] : s.labels)
+            if (l == obj.id) l = into;
+        merged.push_back(obj.id);
+        continue;
+      }
+    }
+    if (obj.reported) {
       // the frames it was coasted through keep their predicted poses
       if (obj.last_output)
         o.earlier.erase(std::remove_if(o.earlier.begin(), o.earlier.end(),
@@ -359,6 +384,11 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       unreported.insert(obj.id);
     }
   }
+  objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
+                                [&](const ObjectState& s) {
+                                  return std::find(merged.begin(), merged.end(), s.id) != merged.end();
+                                }),
+                 objects_.end());
   coast(frame, &out);
   std::sort(out.objects.begin(), out.objects.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 

@@ -42,6 +42,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("split_disparity_ratio", &split_disparity_ratio);
   r.readInt("baseline_frames", &baseline_frames);
   r.readInt("long_baseline_frames", &long_baseline_frames);
+  r.readInt("mid_baseline_frames", &mid_baseline_frames);
   r.readDouble("long_inlier_threshold_px", &long_inlier_threshold_px);
   r.readDouble("report_min_motion_m", &report_min_motion_m);
   r.readInt("report_max_held_frames", &report_max_held_frames);
@@ -83,6 +84,9 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("confirm_window_frames", &confirm_window_frames);
   r.readInt("relocalise_min_inliers", &relocalise_min_inliers);
   r.readDouble("reacquire_radius_m", &reacquire_radius_m);
+  r.readDouble("duplicate_max_px", &duplicate_max_px);
+  r.readDouble("duplicate_radius_m", &duplicate_radius_m);
+  r.readInt("duplicate_window_frames", &duplicate_window_frames);
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
   r.readDouble("reacquire_min_descriptor_share", &reacquire_min_descriptor_share);
   r.readDouble("object_huber_px", &object_huber_px);
@@ -112,6 +116,7 @@ Status SegmentationParams::check() const {
   need(fin(split_disparity_ratio) && split_disparity_ratio >= 0, "Segmentation.split_disparity_ratio must be >= 0");
   need(baseline_frames >= 1 && baseline_frames <= 30, "Segmentation.baseline_frames must be in [1, 30]");
   need(long_baseline_frames >= 0 && long_baseline_frames <= 30, "Segmentation.long_baseline_frames must be in [0, 30]");
+  need(mid_baseline_frames >= 0 && mid_baseline_frames <= 30, "Segmentation.mid_baseline_frames must be in [0, 30]");
   need(fin(long_inlier_threshold_px) && long_inlier_threshold_px > 0, "Segmentation.long_inlier_threshold_px must be > 0");
   need(fin(report_min_motion_m) && report_min_motion_m >= 0, "Segmentation.report_min_motion_m must be >= 0");
   need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
@@ -156,6 +161,9 @@ Status SegmentationParams::check() const {
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
   need(confirm_window_frames >= 1 && confirm_window_frames <= 30, "Segmentation.confirm_window_frames must be in [1, 30]");
   need(fin(reacquire_radius_m) && reacquire_radius_m >= 0, "Segmentation.reacquire_radius_m must be >= 0");
+  need(fin(duplicate_max_px) && duplicate_max_px >= 0, "Segmentation.duplicate_max_px must be >= 0");
+  need(fin(duplicate_radius_m) && duplicate_radius_m > 0, "Segmentation.duplicate_radius_m must be > 0");
+  need(duplicate_window_frames >= 3 && duplicate_window_frames <= 16, "Segmentation.duplicate_window_frames must be in [3, 16]");
   need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,
        "Segmentation.reacquire_min_descriptor_share must be in [0, 1]");
   need(fin(reacquire_growth_m) && reacquire_growth_m >= 0, "Segmentation.reacquire_growth_m must be >= 0");

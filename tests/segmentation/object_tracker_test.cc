@@ -504,5 +504,64 @@ TEST(ObjectTracker, ObjectIsCoastedThroughTheFirstFramesItIsNotSeen) {
   }
 }
 
+// A part of an object that comes into view later and that the engine keeps in a motion
+// cluster of its own, too far from the object's centroid to be taken for a fragment of it
+// (an elongated object), would become a second object; it moves with the object, so it
+// joins it when it is about to be reported, and its clusters, whose tracks now vote for the
+// object, stay with it.
+TEST(ObjectTracker, PartMovingWithAnObjectJoinsIt) {
+  auto run = [](double duplicate_max_px) {
+    test::SyntheticSequence seq(53, 0.3);
+    const test::SynthObject a = addStaticAndBox(&seq);
+    test::SynthObject part = a;  // same motion; points beside the box (x in [0.4, 1.6])
+    part.id = 2;
+    part.first_frame = 8;
+    for (Eigen::Vector3d& p : part.points) p.x() = 1.0 + 1.7 * p.x();
+    seq.addObject(part);
+    SegmentationParams sp = synthParams();
+    sp.duplicate_max_px = duplicate_max_px;
+    sp.grow_radius_px = 0;  // (growth would give the part's tracks to the object at once)
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::set<int> ids;
+    std::map<int, int> part_labels;  // id -> features of the part with it, last frame
+    for (int f = 0; f < 24; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      std::vector<MotionCluster> parts;  // the part's features in a cluster of their own
+      for (MotionCluster& c : s.clusters) {
+        if (c.label <= 0) continue;
+        MotionCluster p = c;
+        p.features.clear();
+        std::vector<int> rest;
+        for (int i : c.features) (sf.gt_label[i] == 2 ? p.features : rest).push_back(i);
+        c.features = rest;
+        if (p.features.size() >= 8) parts.push_back(p);
+      }
+      for (MotionCluster& p : parts) {
+        p.label = static_cast<int>(s.clusters.size());
+        for (int i : p.features) s.labels[i] = p.label;
+        s.clusters.push_back(p);
+      }
+      const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+      for (const ObjectObservation& o : r.objects) ids.insert(o.id);
+      if (f == 23) {
+        for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
+          if (sf.gt_label[i] == 2 && r.feature_labels[i] > 0) ++part_labels[r.feature_labels[i]];
+      }
+    }
+    return std::make_pair(ids, part_labels);
+  };
+  const auto [ids_apart, labels_apart] = run(0);
+  EXPECT_EQ(ids_apart.size(), 2u) << "without the merge the part is an object of its own";
+  const auto [ids, labels] = run(3.0);
+  ASSERT_EQ(ids.size(), 1u);
+  const int id = *ids.begin();
+  ASSERT_FALSE(labels.empty());
+  EXPECT_EQ(labels.begin()->first, id) << "the part's features are the object's";
+  EXPECT_EQ(labels.size(), 1u);
+}
+
 }  // namespace
 }  // namespace dymslam

@@ -36,7 +36,7 @@ struct SegmentationResult {
   std::vector<char> drifting;           // per feature: its track drifts (empty: test not run)
   int n_drifting = 0;                   // candidates whose tracks drift (multi-frame test)
   int baseline_frames = 1;               // the first pass's motions map the frame this many frames back to this one
-  int n_long_candidates = 0;             // features the long-baseline pass segmented
+  int n_long_candidates = 0;             // features the long-baseline passes segmented (sum)
   double time_ms = 0;
 };
 
@@ -65,8 +65,10 @@ class MotionSegmenter {
   // drift_z level. Updates the track histories with this frame.
   std::vector<char> updateDrift(const TrackedFrame& frame, const StereoRig& rig);
   void reset();
-  // The long-baseline pass on `res` (see SegmentationParams::long_baseline_frames).
-  void addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, SegmentationResult* res) const;
+  // A long-baseline pass on `res`, correspondences L frames back (see
+  // SegmentationParams::long_baseline_frames, mid_baseline_frames).
+  void addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L,
+                               SegmentationResult* res) const;
   const SegmentationParams& params() const { return params_; }
 
  private:

@@ -7,7 +7,8 @@
 //   afterwards:   T_cam_obj(t) = M_cur_prev * T_cam_obj(t-1), refined against the object's
 //                 stored points (object frame) by stereo reprojection, and
 //                 T_world_object(t) = T_world_camera(t) * T_cam_obj(t).
-// Thread-free; deterministic.
+// A new object that moves with a reported one next to it is a part of it (merged into it
+// before it is reported). Thread-free; deterministic.
 #pragma once
 
 #include <cstdint>
@@ -130,6 +131,25 @@ class ObjectTracker {
   // the gap is within gap_fill_max_velocity_change_m of v_before (m/frame, before the gap).
   void fillGap(const SE3& T_wo_last, std::uint64_t last, const Eigen::Vector3d& v_before, std::uint64_t now,
                const SE3& T_wo_now, std::vector<std::pair<std::uint64_t, SE3>>* earlier) const;
+
+  using PoseMap = std::map<std::uint64_t, SE3>;  // T_world_object by frame index
+  struct MotionFit {
+    int n = 0;  // points measured
+    // median image error (px) of where each point's track sample, up to
+    // duplicate_window_frames back (2 at least), is taken by: the object's own poses, the
+    // static world, the other object's poses (infinity when not measured)
+    double own_px = 0, static_px = 0, other_px = 0;
+  };
+  // How the motion of `o` (its poses in o.earlier and this frame) and, if given, another
+  // object's explain its points in this frame.
+  MotionFit motionFit(const ObjectObservation& o, const TrackedFrame& frame, const StereoRig& rig,
+                      const PoseMap* other) const;
+  // The id of an object in `out` (reported, seen in this frame, near) whose motion since up
+  // to duplicate_window_frames back explains the points of `o` (an object about to be reported
+  // for the first time): within duplicate_max_px (or 1.5 times o's own error), and at most half
+  // the error of the static world; -1 if none.
+  int duplicateOf(const ObjectObservation& o, const TrackedFrame& frame, const StereoRig& rig,
+                  const ObjectFrameResult& out) const;
 
   SegmentationParams params_;
   std::deque<Snapshot> history_;  // newest first

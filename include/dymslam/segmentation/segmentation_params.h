@@ -28,6 +28,10 @@ struct SegmentationParams {
   // out) are segmented again with correspondences along their tracks from this many
   // frames back (0: off); motions found there join the frame's clusters.
   int long_baseline_frames = 6;
+  // Then the features still static (or out) are segmented again with correspondences this
+  // many frames back (0: off): the tracks of a turning object are short, and few reach
+  // long_baseline_frames back.
+  int mid_baseline_frames = 0;
   double long_inlier_threshold_px = 3.0;  // inlier threshold of that pass
   int drift_frames = 0;              // multi-frame drift test window (0: off; 15 finds slow objects)
   int drift_min_samples = 6;        // track samples in the window needed for the test
@@ -56,6 +60,12 @@ struct SegmentationParams {
   double report_min_motion_m = 0.05;
   int report_max_held_frames = 15;
   int report_min_frames = 5;  // ... and once its poses span this many frames (back-filled ones included)
+  // An object about to be reported that moves with one already reported (its points, over
+  // up to duplicate_window_frames, within duplicate_max_px of where that object's motion
+  // takes them) and lies within duplicate_radius_m of it is a part of it: it joins it (0: off).
+  double duplicate_max_px = 3.0;
+  double duplicate_radius_m = 0.5;
+  int duplicate_window_frames = 10;
   // Re-identification of a lost object by the predicted centroid of a new cluster.
   double reacquire_radius_m = 0.8;  // within this of the prediction
   double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
