@@ -54,6 +54,8 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("warp_max_age", &warp_max_age);
   r.readInt("warp_stride", &warp_stride);
   r.readDouble("warp_occlusion_margin_m", &warp_occlusion_margin_m);
+  r.readDouble("warp_photo_max_diff", &warp_photo_max_diff);
+  r.readDouble("warp_photo_min_share", &warp_photo_min_share);
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
   r.readDouble("fill_hole_max_share", &fill_hole_max_share);
@@ -119,6 +121,9 @@ Status DenseParams::check() const {
   need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
   need(std::isfinite(warp_occlusion_margin_m) && warp_occlusion_margin_m >= 0,
        "Dense.warp_occlusion_margin_m must be >= 0 (0: off)");
+  need(std::isfinite(warp_photo_max_diff) && warp_photo_max_diff >= 0, "Dense.warp_photo_max_diff must be >= 0 (0: off)");
+  need(std::isfinite(warp_photo_min_share) && warp_photo_min_share >= 0 && warp_photo_min_share <= 1,
+       "Dense.warp_photo_min_share must be in [0, 1]");
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
   need(std::isfinite(fill_hole_max_share) && fill_hole_max_share >= 0 && fill_hole_max_share <= 1,
        "Dense.fill_hole_max_share must be in [0, 1]");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include <opencv2/imgproc.hpp>
@@ -158,9 +159,12 @@ int removeOccluded(const cv::Mat& occluder, const cv::Mat& object, double margin
 }
 
 std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
-                                                      const SE3& T_object_camera, const StereoRig& rig, int stride) {
+                                                      const SE3& T_object_camera, const StereoRig& rig, int stride,
+                                                      const cv::Mat& grey, std::vector<float>* values) {
   std::vector<Eigen::Vector3f> out;
+  if (values) values->clear();
   if (labels.empty() || depth.empty() || labels.size() != depth.size() || stride < 1) return out;
+  const bool with_values = values && grey.type() == CV_32F && grey.size() == labels.size();
   const Eigen::Matrix3f R = T_object_camera.linear().cast<float>();
   const Eigen::Vector3f t = T_object_camera.translation().cast<float>();
   for (int y = 0; y < labels.rows; y += stride) {
@@ -171,8 +175,44 @@ std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, con
       const Eigen::Vector3f pc((x - static_cast<float>(rig.cx)) * d[x] / static_cast<float>(rig.fx),
                                (y - static_cast<float>(rig.cy)) * d[x] / static_cast<float>(rig.fy), d[x]);
       out.push_back(R * pc + t);
+      if (with_values) values->push_back(grey.ptr<float>(y)[x]);
     }
   }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> photoConsistentPoints(const std::vector<Eigen::Vector3f>& points_object,
+                                                   const std::vector<float>& values, const SE3& T_camera_object,
+                                                   const StereoRig& rig, const cv::Mat& grey, double max_diff,
+                                                   int search_px, double min_share) {
+  if (max_diff <= 0 || values.size() != points_object.size() || grey.empty() ||
+      (grey.type() != CV_32F && grey.type() != CV_8U))
+    return points_object;
+  const Eigen::Matrix3f R = T_camera_object.linear().cast<float>();
+  const Eigen::Vector3f t = T_camera_object.translation().cast<float>();
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(points_object.size());
+  for (std::size_t i = 0; i < points_object.size(); ++i) {
+    const Eigen::Vector3f p = R * points_object[i] + t;
+    bool keep = true;
+    if (p.z() > 0) {
+      const int x = static_cast<int>(std::lround(rig.fx * p.x() / p.z() + rig.cx));
+      const int y = static_cast<int>(std::lround(rig.fy * p.y() / p.z() + rig.cy));
+      if (x >= 0 && y >= 0 && x < grey.cols && y < grey.rows) {
+        // the closest grey level within `search_px` (the pose is good to about a pixel)
+        float best = std::numeric_limits<float>::infinity();
+        for (int yy = std::max(0, y - search_px); yy <= std::min(grey.rows - 1, y + search_px); ++yy)
+          for (int xx = std::max(0, x - search_px); xx <= std::min(grey.cols - 1, x + search_px); ++xx) {
+            const float g = grey.type() == CV_32F ? grey.ptr<float>(yy)[xx] : static_cast<float>(grey.ptr<std::uint8_t>(yy)[xx]);
+            best = std::min(best, std::abs(g - values[i]));
+          }
+        keep = best <= max_diff;
+      }
+    }
+    if (keep) out.push_back(points_object[i]);
+  }
+  // most of them do not match: the pose is off (not a few static pixels); the test is not made
+  if (static_cast<double>(out.size()) < min_share * static_cast<double>(points_object.size())) return points_object;
   return out;
 }
 

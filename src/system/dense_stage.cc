@@ -82,7 +82,7 @@ void DenseStage::process(const FrameMsg& msg) {
     }
   }
   cv::Mat grey;
-  if (params_.motion_check) grey = motionCheckImage(msg.left);
+  if (params_.motion_check || params_.warp_photo_max_diff > 0) grey = motionCheckImage(msg.left);
   const std::vector<LabelledPoint> points = labelledPoints(f.features);
   Result<FrameLabeler::Output> lab = [&] {
     ScopedTimer t(profiler_, keyframe ? "dense.labels_keyframe" : "dense.labels");
@@ -97,10 +97,10 @@ void DenseStage::process(const FrameMsg& msg) {
   if (params_.motion_check) remember(msg, grey);
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
   const std::set<int> warped =
-      params_.warp_keyframe_masks ? warpKeyframeMasks(msg, keyframe, depth, &lab->labels) : std::set<int>{};
+      params_.warp_keyframe_masks ? warpKeyframeMasks(msg, keyframe, depth, grey, &lab->labels) : std::set<int>{};
   fillObjectHoles(params_.fill_hole_max_share, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
-  if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels, warped);
+  if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels, warped, grey);
   if (keyframe) fuseKeyframe(msg, depth, lab->labels);
   if (options_.scene_every_frames > 0 && msg.index % options_.scene_every_frames == 0) writeScene(msg);
 }
@@ -191,7 +191,7 @@ cv::Mat DenseStage::warpedMaskBehindStatic(const std::vector<Eigen::Vector3f>& p
 }
 
 std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth,
-                                            cv::Mat* labels) {
+                                            const cv::Mat& grey, cv::Mat* labels) {
   std::set<int> warped;
   if (!msg.objects) return warped;
   const SE3 T_cw = msg.frame->T_world_camera.inverse();
@@ -211,19 +211,25 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
     if (keyframe && !o.predicted) {  // (a predicted object's region is moved from its last keyframe)
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
-      km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride);
+      km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride,
+                                                  params_.warp_photo_max_diff > 0 ? grey : cv::Mat(), &km.values);
       if (km.points_object.empty()) continue;  // the back-fill waits for a keyframe with pixels of it
       warped.insert(o.id);
       if (backfill_pending_.erase(o.id)) {
-        std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, msg.index);
+        std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, km.values, msg.index);
         if (params_.mask_backfill_refresh_keyframes > 0 && !filled.empty())
           refresh_[o.id] = {msg.index, params_.mask_backfill_refresh_keyframes, std::move(filled), km.points_object,
-                            static_points_};
+                            km.values, static_points_};
       }
       continue;
     }
-    const std::vector<Eigen::Vector3f>* own = usable(o.id);
-    if (!own) continue;
+    const std::vector<Eigen::Vector3f>* all = usable(o.id);
+    if (!all) continue;
+    // (its keyframe pixels that land on pixels of their grey level here)
+    const std::vector<Eigen::Vector3f> consistent =
+        photoConsistentPoints(*all, keyframe_masks_.at(o.id).values, T_co, rig_, grey, params_.warp_photo_max_diff, 1,
+                              params_.warp_photo_min_share);
+    const std::vector<Eigen::Vector3f>* own = &consistent;
     cv::Mat mask = warpedMask(*own, T_co);
     const cv::Rect box = cv::boundingRect(mask);
     if (occlusion && box.area() > 0) {  // that surface and the other objects seen from this frame
@@ -245,9 +251,11 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   return warped;
 }
 
-void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped) {
+void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped,
+                          const cv::Mat& grey) {
   KeptMask& k = kept_masks_[msg.index];
   k.labels = labels;
+  if (params_.warp_photo_max_diff > 0 && !grey.empty()) grey.convertTo(k.grey, CV_8U);
   k.T_world_camera = msg.frame->T_world_camera;
   k.warped = warped;
   if (msg.objects)
@@ -261,7 +269,7 @@ void DenseStage::rewriteMask(std::uint64_t index, cv::Mat* labels) const {
 }
 
 std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
-                                                  std::uint64_t index) {
+                                                  const std::vector<float>& values, std::uint64_t index) {
   std::set<std::uint64_t> filled;
   for (auto& [f, k] : kept_masks_) {
     if (f >= index || k.warped.count(id)) continue;
@@ -270,7 +278,11 @@ std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eige
     k.warped.insert(id);
     filled.insert(f);
     const SE3 T_cw = k.T_world_camera.inverse();
-    if (replaceObjectRegion(warpedMaskBehindStatic(points_object, T_cw * it->second, static_points_, T_cw), id, &k.labels) > 0)
+    const SE3 T_co = T_cw * it->second;
+    const std::vector<Eigen::Vector3f> pts =
+        photoConsistentPoints(points_object, values, T_co, rig_, k.grey, params_.warp_photo_max_diff, 1,
+                              params_.warp_photo_min_share);
+    if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_co, static_points_, T_cw), id, &k.labels) > 0)
       rewriteMask(f, &k.labels);
   }
   return filled;
@@ -281,14 +293,22 @@ void DenseStage::refreshBackfill() {
     const int id = it->first;
     const auto km = keyframe_masks_.find(id);
     if (km != keyframe_masks_.end() && km->second.index > it->second.before && !km->second.points_object.empty()) {
-      std::vector<Eigen::Vector3f>& pts = it->second.points_object;
-      pts.insert(pts.end(), km->second.points_object.begin(), km->second.points_object.end());
+      std::vector<Eigen::Vector3f>& all = it->second.points_object;
+      std::vector<float>& values = it->second.values;
+      const bool with_values = values.size() == all.size() && km->second.values.size() == km->second.points_object.size();
+      all.insert(all.end(), km->second.points_object.begin(), km->second.points_object.end());
+      if (with_values) values.insert(values.end(), km->second.values.begin(), km->second.values.end());
+      else values.clear();
       for (auto& [f, k] : kept_masks_) {
         if (!it->second.frames.count(f)) continue;
         const auto T = k.T_world_object.find(id);
         if (T == k.T_world_object.end()) continue;
         const SE3 T_cw = k.T_world_camera.inverse();
-        if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_cw * T->second, it->second.static_world, T_cw), id, &k.labels) > 0)
+        const SE3 T_co = T_cw * T->second;
+        const std::vector<Eigen::Vector3f> pts =
+            photoConsistentPoints(all, values, T_co, rig_, k.grey, params_.warp_photo_max_diff, 1,
+                              params_.warp_photo_min_share);
+        if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_co, it->second.static_world, T_cw), id, &k.labels) > 0)
           rewriteMask(f, &k.labels);
       }
       --it->second.left;

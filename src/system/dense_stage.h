@@ -62,10 +62,11 @@ class DenseStage {
   void remember(const FrameMsg& msg, cv::Mat grey);
   // Keeps this frame's mask for the back-fill (`warped`: the objects whose region in it came
   // from a keyframe mask).
-  void keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped);
+  void keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped, const cv::Mat& grey);
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
   // a pose and was not yet warped; rewrites them. Returns those frames.
-  std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object, std::uint64_t index);
+  std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
+                                        const std::vector<float>& values, std::uint64_t index);
   // The back-filled masks of the objects in refresh_ drawn again from their keyframe pixels so
   // far (after a fusion).
   void refreshBackfill();
@@ -80,7 +81,9 @@ class DenseStage {
   // Keyframe: keeps each object's labelled pixels (and back-fills earlier masks); other frames:
   // replaces each object's region by its keyframe pixels moved with its pose. Returns the
   // objects whose region now comes from a keyframe mask.
-  std::set<int> warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, cv::Mat* labels);
+  // (grey: the frame's motionCheckImage, for the photometric test; may be empty)
+  std::set<int> warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth, const cv::Mat& grey,
+                                  cv::Mat* labels);
 
   StereoRig rig_;
   DenseParams params_;
@@ -94,6 +97,7 @@ class DenseStage {
   struct KeyframeMask {
     std::uint64_t index = 0;
     std::vector<Eigen::Vector3f> points_object;  // the object's keyframe pixels, object frame
+    std::vector<float> values;                   // and their grey levels (warp_photo_max_diff > 0)
   };
   std::map<int, KeyframeMask> keyframe_masks_;  // by object id
   struct PastFrame {
@@ -108,6 +112,7 @@ class DenseStage {
     SE3 T_world_camera;
     std::map<int, SE3> T_world_object;  // objects with a pose there (recovered ones included)
     std::set<int> warped;               // objects whose region came from a keyframe mask
+    cv::Mat grey;                       // CV_8U motionCheckImage (warp_photo_max_diff > 0)
   };
   std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
   std::set<int> backfill_pending_;                // objects with recovered poses awaiting a keyframe mask
@@ -116,6 +121,7 @@ class DenseStage {
     int left = 0;              // keyframes left to redraw them at
     std::set<std::uint64_t> frames;              // the back-filled frames
     std::vector<Eigen::Vector3f> points_object;  // its keyframe pixels so far (object frame)
+    std::vector<float> values;                   // and their grey levels (or empty)
     std::vector<Eigen::Vector3f> static_world;   // the back-filling keyframe's static pixels (world)
   };
   std::map<int, Refresh> refresh_;  // by object id

@@ -267,5 +267,46 @@ TEST(Labels, SmallEnclosedStaticHolesJoinTheObject) {
   EXPECT_EQ(fillObjectHoles(0.0, &before), 0) << "off";
 }
 
+// Keyframe pixels of an object that moves 10 px to the right: the object's own pixels carry
+// its texture along, a strip of static wall taken into its keyframe mask does not, and lands on
+// another part of the wall; those pixels leave the warped mask. When most pixels fail (the pose
+// is off), none is dropped.
+TEST(Labels, WarpedKeyframePixelsMustKeepTheirGreyLevel) {
+  const StereoRig rig = smallRig();
+  // keyframe grey: the wall is a ramp in u (2 levels per px); the object (u 90..109) a
+  // checkerboard of 40 / 200 in 4 px cells
+  cv::Mat kf(100, 200, CV_32F), now(100, 200, CV_32F);
+  auto object_grey = [](int u, int v) { return ((u / 4 + v / 4) % 2) ? 200.f : 40.f; };
+  for (int v = 0; v < 100; ++v)
+    for (int u = 0; u < 200; ++u) {
+      kf.at<float>(v, u) = (u >= 90 && u < 110 && v >= 40 && v < 60) ? object_grey(u - 90, v - 40) : 2.f * u;
+      now.at<float>(v, u) = (u >= 100 && u < 120 && v >= 40 && v < 60) ? object_grey(u - 100, v - 40) : 2.f * u;
+    }
+  cv::Mat labels(100, 200, CV_32S, cv::Scalar(0)), depth(100, 200, CV_32F, cv::Scalar(2.f));
+  labels(cv::Rect(90, 40, 20, 20)).setTo(3);
+  labels(cv::Rect(80, 40, 10, 20)).setTo(3);  // spill: the wall left of it
+  SE3 T_co = SE3::Identity();
+  std::vector<float> values;
+  const std::vector<Eigen::Vector3f> pts = labelPixelsInObjectFrame(labels, depth, 3, T_co, rig, 1, kf, &values);
+  ASSERT_EQ(values.size(), pts.size());
+  ASSERT_EQ(pts.size(), 600u);
+  SE3 T_co2 = T_co;
+  T_co2.translation().x() += 0.2;  // 10 px at 2 m
+  const std::vector<Eigen::Vector3f> kept = photoConsistentPoints(pts, values, T_co2, rig, now, 12.0, 1);
+  // the object's 400 stay; of the wall strip (moved onto the object's old place and the wall
+  // 20 grey levels brighter) none
+  EXPECT_EQ(kept.size(), 400u);
+  const cv::Mat mask = projectModelMask(kept, T_co2, rig, 0.0, 1, 1);
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 110), 255);
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 95), 0) << "the spill did not come along";
+  // off: all kept
+  EXPECT_EQ(photoConsistentPoints(pts, values, T_co2, rig, now, 0.0, 1).size(), 600u);
+  // a pose 5 px off: most pixels miss, so none is dropped when at least half must match
+  SE3 T_off = T_co2;
+  T_off.translation().y() += 0.1;
+  EXPECT_LT(photoConsistentPoints(pts, values, T_off, rig, now, 12.0, 1).size(), 300u);
+  EXPECT_EQ(photoConsistentPoints(pts, values, T_off, rig, now, 12.0, 1, 0.5).size(), 600u);
+}
+
 }  // namespace
 }  // namespace dymslam

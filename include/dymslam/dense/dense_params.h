@@ -70,6 +70,12 @@ struct DenseParams {
   // keyframe pixels, seen from this frame, lie this much in front of it (it moved behind
   // something; 0: off).
   double warp_occlusion_margin_m = 0.3;
+  // ... and leaves the keyframe pixels that land more than 1 px from a pixel of this frame within
+  // this many grey levels (blurred image) of their own: static pixels taken into the keyframe
+  // mask do not move with the object (0: off). Also for the back-filled frames. Not when fewer
+  // than warp_photo_min_share of them match (then the object's pose is off).
+  double warp_photo_max_diff = 12;
+  double warp_photo_min_share = 0.5;
   // An object found (or found again) later than it came into view: its first keyframe mask,
   // moved with its recovered earlier poses, is added to the masks of the frames before (and
   // of those since, not yet warped), which are written again. Masks of this many recent frames

@@ -46,8 +46,21 @@ cv::Mat projectModelMask(const std::vector<Eigen::Vector3f>& points_object, cons
 // metres, 0 = none), every `stride`-th pixel in both directions, as points of the object's
 // frame: T_object_camera * back-projected pixel. Non-keyframe masks are these points
 // projected with the object's pose of that frame (projectModelMask).
+// With `grey` (CV_32F, the image's grey levels) and `values`, also each point's grey level.
 std::vector<Eigen::Vector3f> labelPixelsInObjectFrame(const cv::Mat& labels, const cv::Mat& depth, int label,
-                                                      const SE3& T_object_camera, const StereoRig& rig, int stride);
+                                                      const SE3& T_object_camera, const StereoRig& rig, int stride,
+                                                      const cv::Mat& grey = cv::Mat(), std::vector<float>* values = nullptr);
+
+// The points (object frame, with their grey levels `values` where they were seen) that land,
+// with T_camera_object, within search_px of a pixel of `grey` (CV_32F or CV_8U) within max_diff
+// grey levels of their own: a pixel of the static world taken into an object's mask does not move with the
+// object, and lands on another part of the scene. Points without a value, or outside the image,
+// are kept; all of them when max_diff <= 0, or when fewer than min_share of them match (then the
+// pose is off rather than a few pixels static).
+std::vector<Eigen::Vector3f> photoConsistentPoints(const std::vector<Eigen::Vector3f>& points_object,
+                                                   const std::vector<float>& values, const SE3& T_camera_object,
+                                                   const StereoRig& rig, const cv::Mat& grey, double max_diff,
+                                                   int search_px = 1, double min_share = 0);
 
 // Depth image (CV_32F, metres, 0 = none) of points (frame P) seen from the camera,
 // T_camera_points * p: the nearest point per pixel, each splatted over (2 splat + 1)^2 px;
