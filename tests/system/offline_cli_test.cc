@@ -214,10 +214,10 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
 // Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
 // driving (2) objects.
 TEST(OfflineEndToEnd, DevCorridorAccuracy) {
-  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.95, 0.06, 0.82}, {2, 0.9, 0.02, 0.75}});
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.95, 0.06, 0.83}, {2, 0.9, 0.02, 0.81}});
 }
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
-  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.9, 0.07, 0.65}, {2, 0.95, 0.06, 0.76}});
+  expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.9, 0.07, 0.65}, {2, 0.95, 0.06, 0.77}});
 }
 
 }  // namespace
