@@ -1,12 +1,51 @@
 #include "dymslam/system/system.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <opencv2/core/persistence.hpp>
 
 #include "dymslam/core/param_reader.h"
 
 namespace dymslam {
+namespace {
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Keys of a section that is not a module's but looks like one (e.g. "Tracking." for
+// "Tracker."): within 2 edits of its name or sharing its first 5 letters.
+std::vector<std::string> nearMissSections(const cv::FileNode& root, const std::vector<std::string>& sections) {
+  std::vector<std::string> out;
+  for (const std::string& key : root.keys()) {
+    const std::size_t dot = key.find('.');
+    if (dot == std::string::npos) continue;
+    const std::string sec = key.substr(0, dot);
+    if (std::find(sections.begin(), sections.end(), sec) != sections.end()) continue;
+    for (const std::string& m : sections)
+      if (editDistance(sec, m) <= 2 || (sec.size() >= 5 && m.compare(0, 5, sec, 0, 5) == 0)) {
+        out.push_back(key + " is not a setting (section '" + sec + ".', did you mean '" + m + ".'?)");
+        break;
+      }
+  }
+  return out;
+}
+
+}  // namespace
 
 Status SystemParams::load(const cv::FileNode& root) {
   std::vector<std::string> errors;
@@ -39,6 +78,8 @@ Status SystemParams::load(const cv::FileNode& root) {
   for (const std::string& k :
        unknownKeys(root, {"System.", "Tracker.", "LocalMapping.", "Segmentation.", "Dense."}, log.keys()))
     errors.push_back(k + " is not a setting (misspelt?)");
+  for (const std::string& e : nearMissSections(root, {"System", "Tracker", "LocalMapping", "Segmentation", "Dense"}))
+    errors.push_back(e);
   if (!errors.empty()) return Error{joinMessages("", errors)};
   return check();
 }

@@ -173,6 +173,15 @@ TEST(SystemParamsTest, MisspeltKeysAreReported) {
   EXPECT_NE(p.message().find("Tracker.n_feature "), std::string::npos) << p.message();
   EXPECT_EQ(p.message().find("Dense.fill_hole_max_share"), std::string::npos) << p.message();
   EXPECT_EQ(p.message().find("Camera.fx"), std::string::npos) << p.message();
+  // a section that looks like a module's
+  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nTracking.n_features: 100\nSegmentaton.seed: 3\nViewer.KeyFrameSize: 0.05\n"));
+  auto r = loadSystemParams(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("Tracking.n_features is not a setting (section 'Tracking.', did you mean 'Tracker.'?)"),
+            std::string::npos)
+      << r.message();
+  EXPECT_NE(r.message().find("did you mean 'Segmentation.'"), std::string::npos) << r.message();
+  EXPECT_EQ(r.message().find("Viewer"), std::string::npos) << r.message();
   ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nDense.fill_hole_max_share: 0.1\nCamera.fx: 350.0\n"));
   auto q = loadSystemParams(path);
   ASSERT_TRUE(q.ok()) << q.message();
