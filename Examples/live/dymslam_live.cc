@@ -150,8 +150,9 @@ int main(int argc, char** argv) {
     LOG_ERROR << writer.message();
     return 2;
   }
-  if (earlier_outputs > 0)
+  if (earlier_outputs > 0) {
     LOG_INFO << "removed " << earlier_outputs << " output files of an earlier run from " << output;
+  }
   std::unique_ptr<KittiRecorder> recorder;
   if (!record.empty()) {
     auto r = KittiRecorder::create(record, rig, record_format);

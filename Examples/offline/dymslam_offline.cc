@@ -63,8 +63,9 @@ int main(int argc, char** argv) {
     LOG_ERROR << writer.message();
     return 2;
   }
-  if (earlier_outputs > 0)
+  if (earlier_outputs > 0) {
     LOG_INFO << "removed " << earlier_outputs << " output files of an earlier run from " << output;
+  }
   const std::size_t n = max_frames > 0 ? std::min<std::size_t>(s.size(), max_frames) : s.size();
   const StereoRig& rig = s.rig();
   LOG_INFO << "sequence " << sequence << " (" << s.format() << "): " << s.size() << " frames, "
