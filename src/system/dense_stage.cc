@@ -226,11 +226,10 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
     const std::vector<Eigen::Vector3f>* all = usable(o.id);
     if (!all) continue;
     // (its keyframe pixels that land on pixels of their grey level here)
-    const std::vector<Eigen::Vector3f> consistent =
+    const std::vector<Eigen::Vector3f> own =
         photoConsistentPoints(*all, keyframe_masks_.at(o.id).values, T_co, rig_, grey, params_.warp_photo_max_diff, 1,
                               params_.warp_photo_min_share);
-    const std::vector<Eigen::Vector3f>* own = &consistent;
-    cv::Mat mask = warpedMask(*own, T_co);
+    cv::Mat mask = warpedMask(own, T_co);
     const cv::Rect box = cv::boundingRect(mask);
     if (occlusion && box.area() > 0) {  // that surface and the other objects seen from this frame
       const int splat = params_.warp_stride / 2;
@@ -242,7 +241,7 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
         const cv::Mat nearer = (z > 0) & ((occluder <= 0) | (z < occluder));
         z.copyTo(occluder, nearer);
       }
-      removeOccluded(occluder, projectDepth(*own, T_co, rig_, splat, box),
+      removeOccluded(occluder, projectDepth(own, T_co, rig_, splat, box),
                      params_.warp_occlusion_margin_m, &mask);
     }
     replaceObjectRegion(mask, o.id, labels);
