@@ -362,8 +362,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
             std::sort(a.features.begin(), a.features.end());
             a.features.erase(std::unique(a.features.begin(), a.features.end()), a.features.end());
           }
-        for (int i : o.features) out.feature_labels[i] = into;
-        for (int& l : out.feature_labels)
+        for (int& l : out.feature_labels)  // (its features carry its id)
           if (l == obj.id) l = into;
         for (Snapshot& s : history_)
           for (auto& [t, l] : s.labels)

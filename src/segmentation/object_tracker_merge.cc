@@ -3,8 +3,8 @@
 // merged into it instead. See object_tracker.h.
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <limits>
+#include <map>
 
 #include "dymslam/segmentation/object_tracker.h"
 #include "dymslam/segmentation/rigid_motion.h"
@@ -21,11 +21,12 @@ double median(std::vector<double> v) {
 }  // namespace
 
 ObjectTracker::MotionFit ObjectTracker::motionFit(const ObjectObservation& o, const TrackedFrame& frame,
-                                                  const StereoRig& rig, const PoseMap* other) const {
+                                                  const StereoRig& rig, const PoseMap& other) const {
   PoseMap own;
   for (const auto& [j, T] : o.earlier) own[j] = T;
   own[frame.index] = o.T_world_object;
   const SE3 T_cw = frame.T_world_camera.inverse();
+  const SE3& T_other_now = other.at(frame.index);
   std::vector<double> r_own, r_other, r_static;
   for (int i : o.features) {
     const Feature& f = frame.features[i];
@@ -35,17 +36,18 @@ ObjectTracker::MotionFit ObjectTracker::motionFit(const ObjectObservation& o, co
       if (j + static_cast<std::uint64_t>(params_.duplicate_window_frames) < frame.index || j + 2 > frame.index) continue;
       const auto pb = own.find(j);
       const auto pc = camera_poses_.find(j);
-      const auto pa = other ? other->find(j) : own.end();
-      if (pb == own.end() || pc == camera_poses_.end() || (other && pa == other->end())) continue;
+      const auto pa = other.find(j);
+      if (pb == own.end() || pc == camera_poses_.end() || pa == other.end()) continue;
       const Eigen::Vector3d p0 = pc->second * p_cam;
       const Eigen::Vector3d p_own = o.T_world_object * (pb->second.inverse() * p0);
       Eigen::Vector3d u_own, u_static, u_other;
-      if (!projectStereoUvr(rig, T_cw * p_own, &u_own) || !projectStereoUvr(rig, T_cw * p0, &u_static)) break;
-      if (other && !projectStereoUvr(rig, T_cw * (other->at(frame.index) * (pa->second.inverse() * p0)), &u_other)) break;
+      if (!projectStereoUvr(rig, T_cw * p_own, &u_own) || !projectStereoUvr(rig, T_cw * p0, &u_static) ||
+          !projectStereoUvr(rig, T_cw * (T_other_now * (pa->second.inverse() * p0)), &u_other))
+        break;
       const Eigen::Vector2d uv(f.kp.pt.x, f.kp.pt.y);
       r_own.push_back((u_own.head<2>() - uv).norm());
       r_static.push_back((u_static.head<2>() - uv).norm());
-      if (other) r_other.push_back((u_other.head<2>() - uv).norm());
+      r_other.push_back((u_other.head<2>() - uv).norm());
       break;
     }
   }
@@ -75,7 +77,7 @@ int ObjectTracker::duplicateOf(const ObjectObservation& o, const TrackedFrame& f
     if (near > params_.duplicate_radius_m) continue;
     PoseMap a_pose(st->c_history.begin(), st->c_history.end());
     a_pose[frame.index] = a.T_world_object;
-    const MotionFit fit = motionFit(o, frame, rig, &a_pose);
+    const MotionFit fit = motionFit(o, frame, rig, a_pose);
     // A's motion explains its points about as well as its own does, and much better than
     // the static world
     if (fit.n < 5 || fit.other_px > std::max(params_.duplicate_max_px, 1.5 * fit.own_px) ||

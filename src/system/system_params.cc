@@ -75,11 +75,11 @@ Status SystemParams::load(const cv::FileNode& root) {
     if (!s) errors.push_back(s.message());
   // keys in the modules' sections that none of them reads (other sections, e.g. Camera., are
   // for the calibration readers)
-  for (const std::string& k :
-       unknownKeys(root, {"System.", "Tracker.", "LocalMapping.", "Segmentation.", "Dense."}, log.keys()))
-    errors.push_back(k + " is not a setting (misspelt?)");
-  for (const std::string& e : nearMissSections(root, {"System", "Tracker", "LocalMapping", "Segmentation", "Dense"}))
-    errors.push_back(e);
+  const std::vector<std::string> sections = {"System", "Tracker", "LocalMapping", "Segmentation", "Dense"};
+  std::vector<std::string> prefixes;
+  for (const std::string& m : sections) prefixes.push_back(m + ".");
+  for (const std::string& k : unknownKeys(root, prefixes, log.keys())) errors.push_back(k + " is not a setting (misspelt?)");
+  for (const std::string& e : nearMissSections(root, sections)) errors.push_back(e);
   if (!errors.empty()) return Error{joinMessages("", errors)};
   return check();
 }

@@ -137,13 +137,13 @@ class ObjectTracker {
     int n = 0;  // points measured
     // median image error (px) of where each point's track sample, up to
     // duplicate_window_frames back (2 at least), is taken by: the object's own poses, the
-    // static world, the other object's poses (infinity when not measured)
+    // static world, the other object's poses (infinity when none is measured)
     double own_px = 0, static_px = 0, other_px = 0;
   };
-  // How the motion of `o` (its poses in o.earlier and this frame) and, if given, another
-  // object's explain its points in this frame.
+  // How the motion of `o` (its poses in o.earlier and this frame), the static world and
+  // another object's poses (`other`, with this frame's) explain o's points in this frame.
   MotionFit motionFit(const ObjectObservation& o, const TrackedFrame& frame, const StereoRig& rig,
-                      const PoseMap* other) const;
+                      const PoseMap& other) const;
   // The id of an object in `out` (reported, seen in this frame, near) whose motion since up
   // to duplicate_window_frames back explains the points of `o` (an object about to be reported
   // for the first time): within duplicate_max_px (or 1.5 times o's own error), and at most half
@@ -156,7 +156,7 @@ class ObjectTracker {
   std::vector<ObjectState> objects_;
   std::vector<Candidate> candidates_;
   std::map<std::uint64_t, SE3> camera_poses_;  // recent T_world_camera by frame index
-  std::unordered_map<long, std::deque<std::pair<std::uint64_t, Eigen::Vector3d>>> track_history_;  // p_cam, oldest first  // recent T_world_camera by frame index
+  std::unordered_map<long, std::deque<std::pair<std::uint64_t, Eigen::Vector3d>>> track_history_;  // p_cam, oldest first
   int next_id_ = 1;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;
