@@ -283,12 +283,8 @@ int main(int argc, char** argv) {
   const CaptureStats cs = capture.stats();
   const RunSummary counts = system.summary();
   summary.frames_total = cs.delivered + cs.sequence_gaps;
-  summary.frames_processed = counts.frames_processed;
+  takeSystemCounts(counts, &summary);
   summary.frames_dropped = counts.frames_dropped + cs.dropped + cs.sequence_gaps;
-  summary.dense_frames_dropped = counts.dense_frames_dropped;
-  summary.tracking_losses = counts.tracking_losses;
-  summary.frames_lost = counts.frames_lost;
-  summary.maps = counts.maps;
   summary.mode = "live";
 
   Status w1 = (*writer)->writeTiming(profiler, summary);

@@ -119,14 +119,7 @@ int main(int argc, char** argv) {
   st = system.finish();
   progress.finish();
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const RunSummary counts = system.summary();
-  summary.frames_processed = counts.frames_processed;
-  summary.frames_dropped = counts.frames_dropped;
-  summary.dense_frames_dropped = counts.dense_frames_dropped;
-  summary.tracking_losses = counts.tracking_losses;
-  summary.frames_lost = counts.frames_lost;
-  summary.maps = counts.maps;
-  summary.mode = counts.mode;
+  takeSystemCounts(system.summary(), &summary);
 
   Status w1 = (*writer)->writeTiming(profiler, summary);
   Status w2 = (*writer)->writeSummary(summary);

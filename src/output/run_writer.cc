@@ -163,4 +163,15 @@ Status RunWriter::writeSummary(const RunSummary& summary) const {
   return writeFileAtomic(dir_ + "/summary.json", summaryJson(summary));
 }
 
+void takeSystemCounts(const RunSummary& system, RunSummary* run) {
+  run->frames_processed = system.frames_processed;
+  run->frames_dropped = system.frames_dropped;
+  run->dense_frames_dropped = system.dense_frames_dropped;
+  run->tracking_losses = system.tracking_losses;
+  run->frames_lost = system.frames_lost;
+  run->maps = system.maps;
+  run->objects = system.objects;
+  run->mode = system.mode;
+}
+
 }  // namespace dymslam

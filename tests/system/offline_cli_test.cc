@@ -193,6 +193,9 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
   }
   if (!objects.empty()) {
     EXPECT_TRUE(j["false_objects"].empty()) << name << ": " << j["false_objects"].dump();
+    // The run's summary counts the objects it found.
+    std::ifstream sj(out + "/summary.json");
+    EXPECT_EQ(nlohmann::json::parse(sj)["objects"].get<std::size_t>(), objects.size()) << name;
   }
   // Object trajectories are in time order (a new object's earlier frames are written first).
   if (std::filesystem::exists(out + "/objects"))

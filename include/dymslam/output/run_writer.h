@@ -45,6 +45,10 @@ struct RunSummary {
   std::string mode;  // "threaded" | "sequential" | "live"
 };
 
+// Copies the counts the system keeps (processed, dropped, losses, maps, objects, mode) from
+// System::summary() into a front-end's summary; the front-end's own fields are left alone.
+void takeSystemCounts(const RunSummary& system, RunSummary* run);
+
 class RunWriter {
  public:
   // Creates the output directory (error if it cannot be created or written). Outputs of an
