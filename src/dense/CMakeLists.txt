@@ -6,6 +6,7 @@ add_library(dymslam_dense
   slic.cc
   labeling.cc
   motion_check.cc
+  boundary_refine.cc
   fusion_util.cc
   voxel_map.cc
   object_model.cc

@@ -8,6 +8,7 @@
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/dense/labeling.h"
+#include "dymslam/dense/boundary_refine.h"
 #include "dymslam/dense/motion_check.h"
 #include "dymslam/dense/object_model.h"
 #include "dymslam/core/ply_io.h"
@@ -91,8 +92,13 @@ void DenseStage::process(const FrameMsg& msg) {
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
   if (keyframe && params_.motion_check) {
     ScopedTimer t(profiler_, "dense.motion_check");
-    if (motionCheck(msg, grey, depth, lab->superpixels, lab->labels, &lab->sp_labels) > 0)
+    const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, lab->labels);
+    if (motionCheck(models, grey, depth, lab->superpixels, &lab->sp_labels) > 0)
       lab->labels = labelImage(lab->superpixels, lab->sp_labels);
+    if (params_.boundary_refine) {
+      ScopedTimer tb(profiler_, "dense.boundary_refine");
+      refineBoundaries(models, msg.left, grey, depth, &lab->labels);
+    }
   }
   if (params_.motion_check) remember(msg, grey);
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
@@ -116,29 +122,33 @@ void DenseStage::remember(const FrameMsg& msg, cv::Mat grey) {
   while (static_cast<int>(past_.size()) > params_.motion_check_gap) past_.pop_front();
 }
 
-int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
-                            const cv::Mat& labels, std::vector<int>* sp_labels) const {
-  if (past_.empty() || depth.empty()) return 0;
+std::vector<MotionModelWarp> DenseStage::motionModels(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth,
+                                                      const cv::Mat& labels) const {
+  std::vector<MotionModelWarp> models;
+  if (past_.empty() || depth.empty()) return models;
   const PastFrame& prev = past_.front();
   const SE3 T_prev_world = prev.T_world_camera.inverse();
   const SE3& T_wc = msg.frame->T_world_camera;
-  std::vector<MotionModelWarp> models;
   models.push_back({0, T_prev_world * T_wc, cv::Rect()});
-  if (msg.objects) {
-    const cv::Rect image(0, 0, labels.cols, labels.rows);
-    const int r = params_.motion_check_region_px;
-    for (const auto& o : msg.objects->objects) {
-      const auto it = prev.T_world_object.find(o.id);
-      if (it == prev.T_world_object.end()) continue;
-      const cv::Mat mine = labels == o.id;
-      const cv::Rect box = cv::boundingRect(mine);
-      if (box.empty()) continue;
-      const cv::Rect region = cv::Rect(box.x - r, box.y - r, box.width + 2 * r, box.height + 2 * r) & image;
-      SE3 T = T_prev_world * it->second * o.T_world_object.inverse() * T_wc;
-      if (params_.motion_check_refine) T = refineMotionPhotometric(grey, depth, prev.grey, rig_, mine, T);
-      models.push_back({o.id, T, region});
-    }
+  if (!msg.objects) return models;
+  const cv::Rect image(0, 0, labels.cols, labels.rows);
+  const int r = params_.motion_check_region_px;
+  for (const auto& o : msg.objects->objects) {
+    const auto it = prev.T_world_object.find(o.id);
+    if (it == prev.T_world_object.end()) continue;
+    const cv::Mat mine = labels == o.id;
+    const cv::Rect box = cv::boundingRect(mine);
+    if (box.empty()) continue;
+    const cv::Rect region = cv::Rect(box.x - r, box.y - r, box.width + 2 * r, box.height + 2 * r) & image;
+    SE3 T = T_prev_world * it->second * o.T_world_object.inverse() * T_wc;
+    if (params_.motion_check_refine) T = refineMotionPhotometric(grey, depth, prev.grey, rig_, mine, T);
+    models.push_back({o.id, T, region});
   }
+  return models;
+}
+
+int DenseStage::motionCheck(const std::vector<MotionModelWarp>& models, const cv::Mat& grey, const cv::Mat& depth,
+                            const Superpixels& sp, std::vector<int>* sp_labels) const {
   if (models.size() < 2) return 0;
   MotionCheckOptions opt;
   opt.stride = params_.motion_check_stride;
@@ -146,8 +156,24 @@ int DenseStage::motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::
   opt.min_pixels = params_.motion_check_min_pixels;
   opt.ratio = params_.motion_check_ratio;
   opt.min_gain = params_.motion_check_min_gain;
-  const auto costs = superpixelWarpCosts(sp, grey, depth, prev.grey, rig_, models, opt);
+  const auto costs = superpixelWarpCosts(sp, grey, depth, past_.front().grey, rig_, models, opt);
   return relabelByMotion(sp, costs, models, opt, sp_labels);
+}
+
+int DenseStage::refineBoundaries(const std::vector<MotionModelWarp>& models, const cv::Mat& bgr, const cv::Mat& grey,
+                                 const cv::Mat& depth, cv::Mat* labels) const {
+  if (models.size() < 2) return 0;
+  BoundaryRefineOptions opt;
+  opt.band_px = params_.boundary_band_px;
+  opt.patch_radius = params_.boundary_patch_radius;
+  opt.truncate = static_cast<float>(params_.motion_check_truncate);
+  opt.max_cost = params_.boundary_max_cost;
+  opt.min_flow_px = params_.boundary_min_flow_px;
+  opt.support_radius = params_.boundary_support_radius;
+  opt.sigma_colour = params_.boundary_sigma_colour;
+  opt.sigma_inv_depth = params_.boundary_sigma_inv_depth;
+  opt.min_evidence = params_.boundary_min_evidence;
+  return refineBoundariesByMotion(bgr, grey, depth, past_.front().grey, rig_, models, opt, labels);
 }
 
 void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const {

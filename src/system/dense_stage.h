@@ -16,6 +16,7 @@
 #include "dymslam/core/profiler.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/dense/dense_params.h"
+#include "dymslam/dense/motion_check.h"
 #include "messages.h"
 
 namespace dymslam {
@@ -54,11 +55,17 @@ class DenseStage {
   void writeScene(const FrameMsg& msg);
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
-  // Keyframes: the photometric motion check of the superpixel labels against the frame
-  // motion_check_gap back (`labels`: the per-pixel image of `sp_labels`). Returns the number
-  // of superpixels relabelled.
-  int motionCheck(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth, const Superpixels& sp,
-                  const cv::Mat& labels, std::vector<int>* sp_labels) const;
+  // Keyframes: the motion models of the photometric checks against the frame motion_check_gap
+  // back: the static world first, then each object with a pose there (its motion refined by
+  // direct alignment of its pixels in `labels`). Empty without an earlier frame or depth.
+  std::vector<MotionModelWarp> motionModels(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth,
+                                            const cv::Mat& labels) const;
+  // The superpixel motion check (returns the number of superpixels relabelled) and the
+  // pixel-level check of the outlines (returns the pixels changed).
+  int motionCheck(const std::vector<MotionModelWarp>& models, const cv::Mat& grey, const cv::Mat& depth,
+                  const Superpixels& sp, std::vector<int>* sp_labels) const;
+  int refineBoundaries(const std::vector<MotionModelWarp>& models, const cv::Mat& bgr, const cv::Mat& grey,
+                       const cv::Mat& depth, cv::Mat* labels) const;
   void remember(const FrameMsg& msg, cv::Mat grey);
   // Keeps this frame's mask for the back-fill (`warped`: the objects whose region in it came
   // from a keyframe mask).

@@ -39,12 +39,16 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p.mask_backfill_frames = -1;
   p.mask_backfill_refresh_keyframes = -1;
   p.warp_occlusion_margin_m = -0.1;
+  p.boundary_patch_radius = 6;
+  p.boundary_support_radius = -1;
+  p.boundary_sigma_inv_depth = 0;
   const Status c = p.check();
   EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.object_extent_margin_m"), std::string::npos) << c.message();
   for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames", "Dense.mask_backfill_refresh_keyframes",
-                          "Dense.warp_occlusion_margin_m"})
+                          "Dense.warp_occlusion_margin_m", "Dense.boundary_patch_radius", "Dense.boundary_support_radius",
+                          "Dense.boundary_sigma_inv_depth"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 

@@ -56,6 +56,18 @@ struct DenseParams {
   double motion_check_ratio = 0.7;       // best cost < ratio * own cost ...
   double motion_check_min_gain = 3.0;    // ... and lower by this many grey levels
   int motion_check_region_px = 24;       // an object takes superpixels only this close to its box (px)
+  // ... then each pixel near an object's outline is judged by the two motions (static world,
+  // object; boundary_refine.h): the log ratio of their patch costs, averaged over the pixels
+  // of like colour and depth around it, decides.
+  bool boundary_refine = true;
+  int boundary_band_px = 8;              // pixels this close to the outline (either side)
+  int boundary_patch_radius = 2;         // (2r+1)^2 patch
+  double boundary_max_cost = 5.0;        // a pixel neither motion explains this well has no say
+  double boundary_min_flow_px = 1.0;     // ... nor one the two motions move less than this apart
+  int boundary_support_radius = 12;      // the evidence is averaged over this window (px) ...
+  double boundary_sigma_colour = 20.0;   // ... weighted by colour likeness (8-bit BGR distance) ...
+  double boundary_sigma_inv_depth = 0.05;  // ... and inverse-depth likeness (1/m)
+  double boundary_min_evidence = 0.3;    // mean log cost ratio that moves a pixel
 
   // --- static background map ---
   double voxel_size = 0.025;             // metres
