@@ -39,6 +39,8 @@ struct Projection {
   Eigen::Vector3f t;
 };
 
+Projection projection(const SE3& T) { return {T.linear().cast<float>(), T.translation().cast<float>()}; }
+
 // Mean truncated |D(d) - mean D| over the patch, D(d) = I_cur(x+d) - I_prev(q+d) (bilinear in
 // prev, one set of weights for the whole patch; r <= 5); -1 when part of the patch leaves an image.
 float patchCost(const cv::Mat& cur, const cv::Mat& prev, int x, int y, float qu, float qv, int r, float truncate) {
@@ -77,26 +79,24 @@ bool project(const Projection& P, const Eigen::Vector3f& p, const StereoRig& rig
   return true;
 }
 
-// The evidence of one object's pixels: log ratio of the static and the object patch costs
-// (positive: the object's motion explains the pixel better), clipped to +-2; 0 with weight 0
-// where there is none.
+// The evidence of one object's pixels: per view, the log ratio of the static and the object
+// patch costs (positive: the object's motion explains the pixel better), clipped to +-2.
 struct Evidence {
-  cv::Mat log_ratio;  // CV_32F, roi
-  cv::Mat weight;     // CV_32F, 1 or 0
+  cv::Mat log_ratio;  // CV_32F, roi: the sum over the views with a say
+  cv::Mat weight;     // CV_32F, roi: how many views had a say
 };
 
-Evidence pixelEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z, const cv::Rect& roi,
-                       const cv::Mat& labels, int label, const StereoRig& rig, const Projection& still,
-                       const Projection& moving, const BoundaryRefineOptions& opt) {
-  Evidence e{cv::Mat::zeros(roi.size(), CV_32F), cv::Mat::zeros(roi.size(), CV_32F)};
+void addEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z, const cv::Rect& roi, const cv::Mat& labels,
+                 int label, const StereoRig& rig, const Projection& still, const Projection& moving,
+                 const BoundaryRefineOptions& opt, Evidence* e) {
   const int r = std::clamp(opt.patch_radius, 0, 5);
   const float fx = static_cast<float>(rig.fx), fy = static_cast<float>(rig.fy);
   const float cx = static_cast<float>(rig.cx), cy = static_cast<float>(rig.cy);
   for (int y = 0; y < roi.height; ++y) {
     const float* zz = z.ptr<float>(y);
     const int* l = labels.ptr<int>(y + roi.y);
-    float* lr = e.log_ratio.ptr<float>(y);
-    float* w = e.weight.ptr<float>(y);
+    float* lr = e->log_ratio.ptr<float>(y);
+    float* w = e->weight.ptr<float>(y);
     for (int x = 0; x < roi.width; ++x) {
       const int X = x + roi.x, Y = y + roi.y;
       if (!(zz[x] > 0) || (l[X] != 0 && l[X] != label)) continue;
@@ -107,17 +107,22 @@ Evidence pixelEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z
       const float cs = patchCost(cur, prev, X, Y, us, vs, r, opt.truncate);
       const float co = patchCost(cur, prev, X, Y, uo, vo, r, opt.truncate);
       if (cs < 0 || co < 0 || std::min(cs, co) > opt.max_cost) continue;
-      lr[x] = std::clamp(std::log((cs + 1.0f) / (co + 1.0f)), -2.0f, 2.0f);
-      w[x] = 1;
+      lr[x] += std::clamp(std::log((cs + 1.0f) / (co + 1.0f)), -2.0f, 2.0f);
+      w[x] += 1;
     }
   }
-  return e;
 }
 
-// One object's outline: returns the pixels changed.
-int refineOne(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, const cv::Mat& prev, const StereoRig& rig,
-              const Projection& still, const Projection& moving, int label, const BoundaryRefineOptions& opt,
-              cv::Mat* labels) {
+}  // namespace
+
+int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, const StereoRig& rig, int label,
+                          const std::vector<OutlineView>& views, const BoundaryRefineOptions& opt, cv::Mat* labels) {
+  if (views.empty() || label == 0 || depth.empty() || labels->type() != CV_32S || bgr.size() != labels->size() ||
+      bgr.depth() != CV_8U || (bgr.channels() != 3 && bgr.channels() != 1) || depth.size() != labels->size() ||
+      cur.size() != labels->size() || cur.type() != CV_32F || depth.type() != CV_32F)
+    return 0;
+  for (const OutlineView& v : views)
+    if (v.grey_prev.size() != labels->size() || v.grey_prev.type() != CV_32F) return 0;
   const cv::Mat mine = *labels == label;
   const cv::Rect box = cv::boundingRect(mine);
   if (box.empty()) return 0;
@@ -131,7 +136,9 @@ int refineOne(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, cons
   cv::erode(mine(roi), shrunk, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   const cv::Mat band = grown & ~shrunk;
   const cv::Mat z = fillDepthFromBackground(depth, roi, opt.fill_search_px);
-  const Evidence ev = pixelEvidence(cur, prev, z, roi, *labels, label, rig, still, moving, opt);
+  Evidence ev{cv::Mat::zeros(roi.size(), CV_32F), cv::Mat::zeros(roi.size(), CV_32F)};
+  for (const OutlineView& v : views)
+    addEvidence(cur, v.grey_prev, z, roi, *labels, label, rig, projection(v.T_static), projection(v.T_object), opt, &ev);
   cv::Mat colour = bgr(roi);
   if (colour.channels() == 1) cv::cvtColor(colour, colour, cv::COLOR_GRAY2BGR);
   colour.convertTo(colour, CV_32FC3);
@@ -167,7 +174,7 @@ int refineOne(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, cons
         const float di = z0 > 0 ? 1.0f / zq - iz0 : 0.0f;  // zq > 0 where there is evidence
         const float w = t.w * std::exp(-d.dot(d) / sc - di * di / sd);
         num += w * ev.log_ratio.at<float>(yy, xx);
-        den += w;
+        den += w * wq;
       }
       if (den < 1e-3) continue;
       const double a = num / den;
@@ -182,24 +189,25 @@ int refineOne(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, cons
   return changed;
 }
 
-Projection projection(const SE3& T) { return {T.linear().cast<float>(), T.translation().cast<float>()}; }
-
-}  // namespace
-
-int refineBoundariesByMotion(const cv::Mat& bgr, const cv::Mat& grey_cur, const cv::Mat& depth,
-                             const cv::Mat& grey_prev, const StereoRig& rig, const std::vector<MotionModelWarp>& models,
-                             const BoundaryRefineOptions& opt, cv::Mat* labels) {
-  if (models.size() < 2 || models[0].label != 0 || depth.empty() || labels->type() != CV_32S ||
-      bgr.size() != labels->size() || bgr.depth() != CV_8U || (bgr.channels() != 3 && bgr.channels() != 1) ||
-      depth.size() != labels->size() || grey_cur.size() != labels->size() || grey_prev.size() != labels->size() ||
-      grey_cur.type() != CV_32F || grey_prev.type() != CV_32F || depth.type() != CV_32F)
-    return 0;
-  const Projection still = projection(models[0].T_prev_cur);
-  int changed = 0;
-  for (std::size_t m = 1; m < models.size(); ++m)
-    changed += refineOne(bgr, grey_cur, depth, grey_prev, rig, still, projection(models[m].T_prev_cur), models[m].label,
-                         opt, labels);
-  return changed;
+double meanMotionApart(const cv::Mat& mask, const cv::Mat& depth, const StereoRig& rig, const SE3& a, const SE3& b,
+                       int stride) {
+  if (mask.size() != depth.size() || mask.type() != CV_8U || depth.type() != CV_32F) return 0;
+  const Projection pa = projection(a), pb = projection(b);
+  const float fx = static_cast<float>(rig.fx), fy = static_cast<float>(rig.fy);
+  const float cx = static_cast<float>(rig.cx), cy = static_cast<float>(rig.cy);
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < mask.rows; y += std::max(1, stride))
+    for (int x = 0; x < mask.cols; x += std::max(1, stride)) {
+      const float z = depth.at<float>(y, x);
+      if (!mask.at<std::uint8_t>(y, x) || !(z > 0)) continue;
+      const Eigen::Vector3f p((x - cx) * z / fx, (y - cy) * z / fy, z);
+      float ua, va, ub, vb;
+      if (!project(pa, p, rig, &ua, &va) || !project(pb, p, rig, &ub, &vb)) continue;
+      sum += std::hypot(ua - ub, va - vb);
+      ++n;
+    }
+  return n > 0 ? sum / n : 0.0;
 }
 
 }  // namespace dymslam

@@ -92,12 +92,15 @@ void DenseStage::process(const FrameMsg& msg) {
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
   if (keyframe && params_.motion_check) {
     ScopedTimer t(profiler_, "dense.motion_check");
-    const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, lab->labels);
-    if (motionCheck(models, grey, depth, lab->superpixels, &lab->sp_labels) > 0)
-      lab->labels = labelImage(lab->superpixels, lab->sp_labels);
-    if (params_.boundary_refine) {
+    const PastFrame* prev = framesBack(params_.motion_check_gap);
+    if (prev && !depth.empty()) {
+      const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, lab->labels, *prev);
+      if (motionCheck(models, grey, depth, lab->superpixels, prev->grey, &lab->sp_labels) > 0)
+        lab->labels = labelImage(lab->superpixels, lab->sp_labels);
+    }
+    if (params_.boundary_refine && !depth.empty()) {
       ScopedTimer tb(profiler_, "dense.boundary_refine");
-      refineBoundaries(models, msg.left, grey, depth, &lab->labels);
+      refineBoundaries(msg, msg.left, grey, depth, &lab->labels);
     }
   }
   if (params_.motion_check) remember(msg, grey);
@@ -119,14 +122,18 @@ void DenseStage::remember(const FrameMsg& msg, cv::Mat grey) {
   if (msg.objects)
     for (const auto& o : msg.objects->objects) p.T_world_object[o.id] = o.T_world_object;
   past_.push_back(std::move(p));
-  while (static_cast<int>(past_.size()) > params_.motion_check_gap) past_.pop_front();
+  const int keep = std::max(params_.motion_check_gap, params_.boundary_refine ? params_.boundary_max_gap : 0);
+  while (static_cast<int>(past_.size()) > keep) past_.pop_front();
+}
+
+const DenseStage::PastFrame* DenseStage::framesBack(int n) const {
+  if (past_.empty() || n < 1) return nullptr;
+  return &past_[static_cast<std::size_t>(std::max(0, static_cast<int>(past_.size()) - n))];
 }
 
 std::vector<MotionModelWarp> DenseStage::motionModels(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth,
-                                                      const cv::Mat& labels) const {
+                                                      const cv::Mat& labels, const PastFrame& prev, int only) const {
   std::vector<MotionModelWarp> models;
-  if (past_.empty() || depth.empty()) return models;
-  const PastFrame& prev = past_.front();
   const SE3 T_prev_world = prev.T_world_camera.inverse();
   const SE3& T_wc = msg.frame->T_world_camera;
   models.push_back({0, T_prev_world * T_wc, cv::Rect()});
@@ -135,7 +142,7 @@ std::vector<MotionModelWarp> DenseStage::motionModels(const FrameMsg& msg, const
   const int r = params_.motion_check_region_px;
   for (const auto& o : msg.objects->objects) {
     const auto it = prev.T_world_object.find(o.id);
-    if (it == prev.T_world_object.end()) continue;
+    if (it == prev.T_world_object.end() || (only >= 0 && o.id != only)) continue;
     const cv::Mat mine = labels == o.id;
     const cv::Rect box = cv::boundingRect(mine);
     if (box.empty()) continue;
@@ -148,7 +155,7 @@ std::vector<MotionModelWarp> DenseStage::motionModels(const FrameMsg& msg, const
 }
 
 int DenseStage::motionCheck(const std::vector<MotionModelWarp>& models, const cv::Mat& grey, const cv::Mat& depth,
-                            const Superpixels& sp, std::vector<int>* sp_labels) const {
+                            const Superpixels& sp, const cv::Mat& grey_prev, std::vector<int>* sp_labels) const {
   if (models.size() < 2) return 0;
   MotionCheckOptions opt;
   opt.stride = params_.motion_check_stride;
@@ -156,13 +163,53 @@ int DenseStage::motionCheck(const std::vector<MotionModelWarp>& models, const cv
   opt.min_pixels = params_.motion_check_min_pixels;
   opt.ratio = params_.motion_check_ratio;
   opt.min_gain = params_.motion_check_min_gain;
-  const auto costs = superpixelWarpCosts(sp, grey, depth, past_.front().grey, rig_, models, opt);
+  const auto costs = superpixelWarpCosts(sp, grey, depth, grey_prev, rig_, models, opt);
   return relabelByMotion(sp, costs, models, opt, sp_labels);
 }
 
-int DenseStage::refineBoundaries(const std::vector<MotionModelWarp>& models, const cv::Mat& bgr, const cv::Mat& grey,
-                                 const cv::Mat& depth, cv::Mat* labels) const {
-  if (models.size() < 2) return 0;
+std::vector<OutlineView> DenseStage::outlineViews(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey,
+                                                  const cv::Mat& depth, const cv::Mat& labels) const {
+  std::vector<OutlineView> views;
+  const cv::Mat mine = labels == o.id;
+  auto addView = [&](const PastFrame& p) {
+    const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, labels, p, o.id);
+    if (models.size() != 2) return false;
+    views.push_back({p.grey, models[0].T_prev_cur, models[1].T_prev_cur});
+    return true;
+  };
+  const SE3& T_wc = msg.frame->T_world_camera;
+  const int last_gap = std::max(params_.motion_check_gap, params_.boundary_max_gap);
+  int first_gap = 0;
+  double most_apart = 0;
+  const PastFrame* last = nullptr;
+  const PastFrame* slowest = nullptr;
+  for (int gap = params_.motion_check_gap; gap <= last_gap && static_cast<int>(views.size()) < params_.boundary_views;
+       ++gap) {
+    const PastFrame* p = framesBack(gap);
+    if (!p || p == last) break;  // no frame that far back
+    last = p;
+    const auto it = p->T_world_object.find(o.id);
+    if (it == p->T_world_object.end()) break;  // not tracked then
+    if (first_gap > 0 && gap < 2 * first_gap) continue;
+    const SE3 T_prev_world = p->T_world_camera.inverse();
+    const SE3 still = T_prev_world * T_wc, moving = T_prev_world * it->second * o.T_world_object.inverse() * T_wc;
+    const double apart = meanMotionApart(mine, depth, rig_, still, moving);
+    if (apart < params_.boundary_min_motion_px) {
+      if (apart > most_apart) {
+        most_apart = apart;
+        slowest = p;
+      }
+      continue;
+    }
+    if (addView(*p) && first_gap == 0) first_gap = gap;
+  }
+  if (views.empty() && slowest) addView(*slowest);  // it moved less than that: the frame it moved most since
+  return views;
+}
+
+int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
+                                 cv::Mat* labels) const {
+  if (!msg.objects) return 0;
   BoundaryRefineOptions opt;
   opt.band_px = params_.boundary_band_px;
   opt.patch_radius = params_.boundary_patch_radius;
@@ -173,7 +220,13 @@ int DenseStage::refineBoundaries(const std::vector<MotionModelWarp>& models, con
   opt.sigma_colour = params_.boundary_sigma_colour;
   opt.sigma_inv_depth = params_.boundary_sigma_inv_depth;
   opt.min_evidence = params_.boundary_min_evidence;
-  return refineBoundariesByMotion(bgr, grey, depth, past_.front().grey, rig_, models, opt, labels);
+  int changed = 0;
+  for (const auto& o : msg.objects->objects) {
+    if (cv::countNonZero(*labels == o.id) == 0) continue;
+    changed += refineOutlineByMotion(bgr, grey, depth, rig_, o.id, outlineViews(msg, o, grey, depth, *labels), opt,
+                                     labels);
+  }
+  return changed;
 }
 
 void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const {

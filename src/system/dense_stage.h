@@ -16,6 +16,7 @@
 #include "dymslam/core/profiler.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/dense/dense_params.h"
+#include "dymslam/dense/boundary_refine.h"
 #include "dymslam/dense/motion_check.h"
 #include "messages.h"
 
@@ -55,17 +56,28 @@ class DenseStage {
   void writeScene(const FrameMsg& msg);
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
-  // Keyframes: the motion models of the photometric checks against the frame motion_check_gap
-  // back: the static world first, then each object with a pose there (its motion refined by
-  // direct alignment of its pixels in `labels`). Empty without an earlier frame or depth.
+  struct PastFrame;
+  // Keyframes: the motion models of the photometric checks against an earlier frame: the
+  // static world first, then each object (or only object `only`) with a pose there, its motion
+  // refined by direct alignment of its pixels in `labels`.
   std::vector<MotionModelWarp> motionModels(const FrameMsg& msg, const cv::Mat& grey, const cv::Mat& depth,
-                                            const cv::Mat& labels) const;
-  // The superpixel motion check (returns the number of superpixels relabelled) and the
-  // pixel-level check of the outlines (returns the pixels changed).
+                                            const cv::Mat& labels, const PastFrame& prev, int only = -1) const;
+  // The superpixel motion check (returns the number of superpixels relabelled).
   int motionCheck(const std::vector<MotionModelWarp>& models, const cv::Mat& grey, const cv::Mat& depth,
-                  const Superpixels& sp, std::vector<int>* sp_labels) const;
-  int refineBoundaries(const std::vector<MotionModelWarp>& models, const cv::Mat& bgr, const cv::Mat& grey,
-                       const cv::Mat& depth, cv::Mat* labels) const;
+                  const Superpixels& sp, const cv::Mat& grey_prev, std::vector<int>* sp_labels) const;
+  // The pixel-level check of each object's outline against the nearest frame (from
+  // motion_check_gap up to boundary_max_gap back) in which it had moved boundary_min_motion_px
+  // against the static world. Returns the pixels changed.
+  int refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
+                       cv::Mat* labels) const;
+  // The earlier frames object o's outline is checked against: the nearest one (from
+  // motion_check_gap back) in which it had moved boundary_min_motion_px against the static
+  // world, then (boundary_views > 1) ones at least twice as far back; when it moved less in
+  // all, the one it moved most since.
+  std::vector<OutlineView> outlineViews(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey,
+                                        const cv::Mat& depth, const cv::Mat& labels) const;
+  // The frame n back (the oldest kept when fewer), or null when none is kept.
+  const PastFrame* framesBack(int n) const;
   void remember(const FrameMsg& msg, cv::Mat grey);
   // Keeps this frame's mask for the back-fill (`warped`: the objects whose region in it came
   // from a keyframe mask).
@@ -113,7 +125,7 @@ class DenseStage {
     SE3 T_world_camera;
     std::map<int, SE3> T_world_object;
   };
-  std::deque<PastFrame> past_;  // the last motion_check_gap frames, oldest first
+  std::deque<PastFrame> past_;  // the last max(motion_check_gap, boundary_max_gap) frames, oldest first
   struct KeptMask {
     cv::Mat labels;  // CV_32S, as written
     SE3 T_world_camera;

@@ -14,7 +14,7 @@ namespace {
 struct Scene {
   StereoRig rig = test::centredRig(200, 100, 100, 0.1);
   cv::Mat prev_bgr, cur_bgr, depth;
-  std::vector<MotionModelWarp> models;
+  std::vector<OutlineView> views;
   static bool inObject(int x, int y) { return x >= 60 && x < 120 && y >= 30 && y < 70; }
 
   // lit: the floor below the object (y >= 70) is 20 grey levels brighter now (shading that
@@ -44,10 +44,10 @@ struct Scene {
     prev_bgr = render(0, 0);
     cur_bgr = render(4, lit ? 20 : 0);
     depth = cv::Mat(100, 200, CV_32F, cv::Scalar(2.0f));
-    MotionModelWarp object;
-    object.label = 1;
-    object.T_prev_cur = SE3(Eigen::Translation3d(-0.08, 0, 0));
-    models = {MotionModelWarp{}, object};
+    OutlineView v;
+    v.grey_prev = motionCheckImage(prev_bgr);
+    v.T_object = SE3(Eigen::Translation3d(-0.08, 0, 0));
+    views = {v};
   }
   // The object's true region in this frame.
   static bool truth(int x, int y) { return inObject(x - 4, y); }
@@ -60,8 +60,7 @@ struct Scene {
     return l;
   }
   int refine(cv::Mat* l, const BoundaryRefineOptions& opt = {}) const {
-    return refineBoundariesByMotion(cur_bgr, motionCheckImage(cur_bgr), depth, motionCheckImage(prev_bgr), rig, models,
-                                    opt, l);
+    return refineOutlineByMotion(cur_bgr, motionCheckImage(cur_bgr), depth, rig, 1, views, opt, l);
   }
 };
 
@@ -111,7 +110,7 @@ TEST(BoundaryRefine, SpillOntoAFloorThatGotBrighterIsRemoved) {
 
 TEST(BoundaryRefine, NoMotionNoChange) {
   Scene s;
-  s.models[1].T_prev_cur = SE3::Identity();  // the object stood still: nothing tells them apart
+  s.views[0].T_object = SE3::Identity();  // the object stood still: nothing tells them apart
   cv::Mat l = Scene::labels(6, 5);
   const cv::Mat before = l.clone();
   EXPECT_EQ(s.refine(&l), 0);
@@ -137,6 +136,50 @@ TEST(BoundaryRefine, OcclusionFillTakesTheFartherSide) {
   EXPECT_FLOAT_EQ(f.at<float>(0, 1), 2.0f);   // valid depths kept
   const cv::Mat g = fillDepthFromBackground(d, cv::Rect(0, 0, 10, 1), 1);
   EXPECT_FLOAT_EQ(g.at<float>(0, 4), 0.0f);   // nothing within reach
+}
+
+}  // namespace
+}  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(BoundaryRefine, EvidenceAddsUpOverViews) {
+  const Scene s;
+  cv::Mat one = Scene::labels(6, 5), two = one.clone();
+  s.refine(&one);
+  // A second earlier frame in which the object had not moved yet says nothing ...
+  Scene still = s;
+  OutlineView idle = s.views[0];
+  idle.T_object = idle.T_static;
+  still.views.push_back(idle);
+  still.refine(&two);
+  EXPECT_EQ(cv::countNonZero(one != two), 0);
+  // ... and one that contradicts the first cancels it: nothing moves.
+  Scene split = s;
+  OutlineView wrong = s.views[0];
+  std::swap(wrong.T_object, wrong.T_static);
+  split.views.push_back(wrong);
+  cv::Mat l = Scene::labels(6, 5);
+  EXPECT_LT(split.refine(&l), 100);
+}
+
+}  // namespace
+}  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(BoundaryRefine, MeanMotionApartOfTheObjectsPixels) {
+  const Scene s;
+  cv::Mat mask(100, 200, CV_8U, cv::Scalar(0));
+  mask(cv::Rect(64, 30, 60, 40)).setTo(255);
+  // 0.08 m at 2 m with f = 100 px: 4 px.
+  EXPECT_NEAR(meanMotionApart(mask, s.depth, s.rig, s.views[0].T_static, s.views[0].T_object), 4.0, 1e-3);
+  EXPECT_DOUBLE_EQ(meanMotionApart(mask, s.depth, s.rig, SE3::Identity(), SE3::Identity()), 0.0);
+  EXPECT_DOUBLE_EQ(meanMotionApart(cv::Mat::zeros(100, 200, CV_8U), s.depth, s.rig, SE3::Identity(),
+                                   s.views[0].T_object),
+                   0.0);
 }
 
 }  // namespace

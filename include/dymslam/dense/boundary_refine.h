@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/dense/motion_check.h"
 
@@ -38,12 +39,24 @@ struct BoundaryRefineOptions {
 // within `search` px (or the one found; stays 0 when none). Returns a copy of the roi.
 cv::Mat fillDepthFromBackground(const cv::Mat& depth, const cv::Rect& roi, int search);
 
-// Refines `labels` (CV_32S) near the outline of each object of `models` (models[0] must be the
-// static world, label 0; the others objects, with T_prev_cur as in MotionModelWarp). Pixels of
-// other objects are never touched. bgr: CV_8UC3 (or CV_8UC1) image; depth: CV_32F m (0 = none);
-// grey images from motionCheckImage. Returns the number of pixels changed.
-int refineBoundariesByMotion(const cv::Mat& bgr, const cv::Mat& grey_cur, const cv::Mat& depth,
-                             const cv::Mat& grey_prev, const StereoRig& rig, const std::vector<MotionModelWarp>& models,
-                             const BoundaryRefineOptions& opt, cv::Mat* labels);
+// Mean distance (px) between where two motions (current camera -> earlier camera) take the
+// pixels of `mask` (CV_8U) with depth, every `stride`-th in x and y; 0 when none.
+double meanMotionApart(const cv::Mat& mask, const cv::Mat& depth, const StereoRig& rig, const SE3& a, const SE3& b,
+                       int stride = 4);
+
+// One earlier frame the outline is checked against.
+struct OutlineView {
+  cv::Mat grey_prev;               // its motionCheckImage
+  SE3 T_static = SE3::Identity();  // current camera frame -> that camera frame, for the static world
+  SE3 T_object = SE3::Identity();  // ... and for the object
+};
+
+// Refines object `label`'s outline in `labels` (CV_32S): the pixels within band_px of it
+// move to the object or to the static world by the evidence of the views (summed over
+// them). Pixels of other objects are never touched. bgr: CV_8UC3 (or CV_8UC1) image; grey_cur
+// its motionCheckImage; depth: CV_32F m (0 = none). Returns the number of pixels changed.
+int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& grey_cur, const cv::Mat& depth, const StereoRig& rig,
+                          int label, const std::vector<OutlineView>& views, const BoundaryRefineOptions& opt,
+                          cv::Mat* labels);
 
 }  // namespace dymslam
