@@ -70,6 +70,9 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("warp_photo_min_share", &warp_photo_min_share);
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
+  r.readBool("mask_backfill_align", &mask_backfill_align);
+  r.readDouble("mask_backfill_align_max_px", &mask_backfill_align_max_px);
+  r.readDouble("mask_backfill_align_min_gain", &mask_backfill_align_min_gain);
   r.readDouble("fill_hole_max_share", &fill_hole_max_share);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
@@ -152,6 +155,10 @@ Status DenseParams::check() const {
        "Dense.fill_hole_max_share must be in [0, 1]");
   need(mask_backfill_refresh_keyframes >= 0 && mask_backfill_refresh_keyframes <= 50,
        "Dense.mask_backfill_refresh_keyframes must be in [0, 50]");
+  need(std::isfinite(mask_backfill_align_max_px) && mask_backfill_align_max_px >= 0,
+       "Dense.mask_backfill_align_max_px must be >= 0");
+  need(std::isfinite(mask_backfill_align_min_gain) && mask_backfill_align_min_gain >= 0,
+       "Dense.mask_backfill_align_min_gain must be >= 0");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
   need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");

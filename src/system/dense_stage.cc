@@ -295,6 +295,7 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
       if (km.points_object.empty()) continue;  // the back-fill waits for a keyframe with pixels of it
       warped.insert(o.id);
       if (backfill_pending_.erase(o.id)) {
+        if (params_.mask_backfill_align) alignEarlierPoses(msg, o, grey, depth, *labels, km.points_object, km.values);
         std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, km.values, msg.index);
         if (params_.mask_backfill_refresh_keyframes > 0 && !filled.empty())
           refresh_[o.id] = {msg.index, params_.mask_backfill_refresh_keyframes, std::move(filled), km.points_object,
@@ -344,6 +345,34 @@ void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std:
 void DenseStage::rewriteMask(std::uint64_t index, cv::Mat* labels) const {
   fillObjectHoles(params_.fill_hole_max_share, labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(index) + ".png", *labels));
+}
+
+void DenseStage::alignEarlierPoses(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey,
+                                   const cv::Mat& depth, const cv::Mat& labels,
+                                   const std::vector<Eigen::Vector3f>& points_object, const std::vector<float>& values) {
+  if (grey.empty() || depth.empty() || values.size() != points_object.size()) return;
+  const cv::Mat mine = labels == o.id;
+  if (cv::countNonZero(mine) == 0) return;
+  const SE3 T_co_now = msg.frame->T_world_camera.inverse() * o.T_world_object;
+  PhotometricRefineOptions opt;
+  opt.max_shift_px = params_.mask_backfill_align_max_px;
+  for (auto& [f, k] : kept_masks_) {
+    if (f >= msg.index || k.warped.count(o.id) || k.grey.empty()) continue;
+    const auto it = k.T_world_object.find(o.id);
+    if (it == k.T_world_object.end()) continue;
+    const SE3 T_cw = k.T_world_camera.inverse();
+    const SE3 T_start = T_cw * it->second * T_co_now.inverse();  // this camera -> that camera, moving with o
+    cv::Mat then;
+    k.grey.convertTo(then, CV_32F);
+    const SE3 T = refineMotionPhotometric(grey, depth, then, rig_, mine, T_start, opt);
+    // kept only when more of the keyframe pixels land on their own grey level there
+    const SE3 T_co_start = T_cw * it->second, T_co = T * T_co_now;
+    const double diff = params_.warp_photo_max_diff;
+    const std::size_t before = photoConsistentPoints(points_object, values, T_co_start, rig_, k.grey, diff, 1).size();
+    const std::size_t after = photoConsistentPoints(points_object, values, T_co, rig_, k.grey, diff, 1).size();
+    if (static_cast<double>(after) > static_cast<double>(before) * (1.0 + params_.mask_backfill_align_min_gain))
+      it->second = k.T_world_camera * T_co;
+  }
 }
 
 std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,

@@ -82,6 +82,14 @@ class DenseStage {
   // Keeps this frame's mask for the back-fill (`warped`: the objects whose region in it came
   // from a keyframe mask).
   void keepMask(const FrameMsg& msg, const cv::Mat& labels, const std::set<int>& warped, const cv::Mat& grey);
+  // Keyframe: the recovered poses of object o in the kept frames not yet warped, each refined
+  // by direct alignment of its pixels here (labels, depth) with that frame's image: the
+  // recovered poses come from few, short tracks and turn too little.
+  // A refined pose is kept only when more of the keyframe pixels (points_object, values) land
+  // on their own grey level with it.
+  void alignEarlierPoses(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey, const cv::Mat& depth,
+                         const cv::Mat& labels, const std::vector<Eigen::Vector3f>& points_object,
+                         const std::vector<float>& values);
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
   // a pose and was not yet warped; rewrites them. Returns those frames.
   std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,

@@ -102,6 +102,11 @@ struct DenseParams {
   // The back-filled masks are drawn again from the object's fused model at each of this many
   // keyframes after (its first keyframe shows a part of it only; 0: not redrawn).
   int mask_backfill_refresh_keyframes = 1;
+  // The object's recovered poses in those frames are first refined by direct alignment of its
+  // keyframe pixels with each frame's image (moving them by at most this many px, mean).
+  bool mask_backfill_align = true;
+  double mask_backfill_align_max_px = 8.0;
+  double mask_backfill_align_min_gain = 0.1;   // ... and lands this much larger a share of them on their grey level
   double fill_hole_max_share = 0.25;  // static holes in an object's mask up to this share of its area join it (0: off)
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)
