@@ -86,20 +86,22 @@ struct Evidence {
   cv::Mat weight;     // CV_32F, roi: how many views had a say
 };
 
-void addEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z, const cv::Rect& roi, const cv::Mat& labels,
-                 int label, const StereoRig& rig, const Projection& still, const Projection& moving,
-                 const BoundaryRefineOptions& opt, Evidence* e) {
+// (only at the roi's pixels set in `needed`, CV_8U)
+void addEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z, const cv::Rect& roi, const cv::Mat& needed,
+                 const cv::Mat& labels, int label, const StereoRig& rig, const Projection& still,
+                 const Projection& moving, const BoundaryRefineOptions& opt, Evidence* e) {
   const int r = std::clamp(opt.patch_radius, 0, 5);
   const float fx = static_cast<float>(rig.fx), fy = static_cast<float>(rig.fy);
   const float cx = static_cast<float>(rig.cx), cy = static_cast<float>(rig.cy);
   for (int y = 0; y < roi.height; ++y) {
     const float* zz = z.ptr<float>(y);
     const int* l = labels.ptr<int>(y + roi.y);
+    const std::uint8_t* nd = needed.ptr<std::uint8_t>(y);
     float* lr = e->log_ratio.ptr<float>(y);
     float* w = e->weight.ptr<float>(y);
     for (int x = 0; x < roi.width; ++x) {
       const int X = x + roi.x, Y = y + roi.y;
-      if (!(zz[x] > 0) || (l[X] != 0 && l[X] != label)) continue;
+      if (!nd[x] || !(zz[x] > 0) || (l[X] != 0 && l[X] != label)) continue;
       const Eigen::Vector3f p((X - cx) * zz[x] / fx, (Y - cy) * zz[x] / fy, zz[x]);
       float us, vs, uo, vo;
       if (!project(still, p, rig, &us, &vs) || !project(moving, p, rig, &uo, &vo)) continue;
@@ -135,10 +137,17 @@ int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat&
   cv::dilate(mine(roi), grown, kernel);
   cv::erode(mine(roi), shrunk, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   const cv::Mat band = grown & ~shrunk;
+  // Evidence is needed within the support window of the band only.
+  const cv::Mat wide = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * m + 1, 2 * m + 1));
+  cv::Mat outer, inner;
+  cv::dilate(mine(roi), outer, wide);
+  cv::erode(mine(roi), inner, wide, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const cv::Mat needed = outer & ~inner;
   const cv::Mat z = fillDepthFromBackground(depth, roi, opt.fill_search_px);
   Evidence ev{cv::Mat::zeros(roi.size(), CV_32F), cv::Mat::zeros(roi.size(), CV_32F)};
   for (const OutlineView& v : views)
-    addEvidence(cur, v.grey_prev, z, roi, *labels, label, rig, projection(v.T_static), projection(v.T_object), opt, &ev);
+    addEvidence(cur, v.grey_prev, z, roi, needed, *labels, label, rig, projection(v.T_static), projection(v.T_object), opt,
+                &ev);
   cv::Mat colour = bgr(roi);
   if (colour.channels() == 1) cv::cvtColor(colour, colour, cv::COLOR_GRAY2BGR);
   colour.convertTo(colour, CV_32FC3);
@@ -152,7 +161,10 @@ int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat&
   const float ss = 2.0f * std::pow(std::max(1.0f, R / 1.5f), 2.0f);
   for (int dy = -R2; dy <= R2; dy += step)
     for (int dx = -R2; dx <= R2; dx += step) taps.push_back({dx, dy, std::exp(-(dx * dx + dy * dy) / ss)});
+  // exp(-|dBGR|^2 / 2 s_c^2) by |dBGR|^2 / 8 (the square distance of 8-bit colours is at most 3 * 255^2)
   const float sc = static_cast<float>(2 * opt.sigma_colour * opt.sigma_colour);
+  std::vector<float> colour_weight(3 * 255 * 255 / 8 + 2);
+  for (std::size_t i = 0; i < colour_weight.size(); ++i) colour_weight[i] = std::exp(-8.0f * static_cast<float>(i) / sc);
   const float sd = static_cast<float>(2 * opt.sigma_inv_depth * opt.sigma_inv_depth);
   int changed = 0;
   std::vector<std::pair<cv::Point, int>> moves;  // decided on the labels as they were
@@ -172,7 +184,9 @@ int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat&
         const cv::Vec3f d = colour.at<cv::Vec3f>(yy, xx) - c0;
         const float zq = z.at<float>(yy, xx);
         const float di = z0 > 0 ? 1.0f / zq - iz0 : 0.0f;  // zq > 0 where there is evidence
-        const float w = t.w * std::exp(-d.dot(d) / sc - di * di / sd);
+        const float w =
+            t.w * colour_weight[std::min(colour_weight.size() - 1, static_cast<std::size_t>(d.dot(d) / 8.0f))] *
+            std::exp(-di * di / sd);
         num += w * ev.log_ratio.at<float>(yy, xx);
         den += w * wq;
       }
