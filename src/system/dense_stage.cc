@@ -91,9 +91,9 @@ void DenseStage::process(const FrameMsg& msg) {
   }();
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
   if (keyframe && params_.motion_check) {
-    ScopedTimer t(profiler_, "dense.motion_check");
     const PastFrame* prev = framesBack(params_.motion_check_gap);
     if (prev && !depth.empty()) {
+      ScopedTimer t(profiler_, "dense.motion_check");
       const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, lab->labels, *prev);
       if (motionCheck(models, grey, depth, lab->superpixels, prev->grey, &lab->sp_labels) > 0)
         lab->labels = labelImage(lab->superpixels, lab->sp_labels);

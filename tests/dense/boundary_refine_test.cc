@@ -138,12 +138,6 @@ TEST(BoundaryRefine, OcclusionFillTakesTheFartherSide) {
   EXPECT_FLOAT_EQ(g.at<float>(0, 4), 0.0f);   // nothing within reach
 }
 
-}  // namespace
-}  // namespace dymslam
-
-namespace dymslam {
-namespace {
-
 TEST(BoundaryRefine, EvidenceAddsUpOverViews) {
   const Scene s;
   cv::Mat one = Scene::labels(6, 5), two = one.clone();
@@ -163,12 +157,6 @@ TEST(BoundaryRefine, EvidenceAddsUpOverViews) {
   cv::Mat l = Scene::labels(6, 5);
   EXPECT_LT(split.refine(&l), 100);
 }
-
-}  // namespace
-}  // namespace dymslam
-
-namespace dymslam {
-namespace {
 
 TEST(BoundaryRefine, MeanMotionApartOfTheObjectsPixels) {
   const Scene s;
