@@ -20,7 +20,7 @@
 namespace dymslam {
 
 struct BoundaryRefineOptions {
-  int band_px = 8;              // pixels within this distance of an object's outline (either side) are judged
+  int band_px = 12;             // pixels within this distance of an object's outline (either side) are judged
   int patch_radius = 2;         // (2r+1)^2 patch per pixel (at most 5); its mean difference is taken
                                 // out (a shadow moving with an object darkens the floor, its texture stays)
   float truncate = 30.0f;       // per-sample |grey difference| cap
@@ -29,7 +29,7 @@ struct BoundaryRefineOptions {
   int support_radius = 12;      // window of the average (px; sampled every 2nd px from 4 up)
   double sigma_colour = 20.0;   // weight exp(-|dBGR|^2 / 2 s_c^2 - |d(1/z)|^2 / 2 s_d^2 - r^2 / 2 (R/1.5)^2)
   double sigma_inv_depth = 0.05;
-  double min_evidence = 0.3;    // |mean log ratio| that moves a pixel (each ratio clipped to +-2)
+  double min_evidence = 0.25;   // |mean log ratio| that moves a pixel (each ratio clipped to +-2)
   int fill_search_px = 24;      // pixels without depth take the farther depth of the nearest valid
                                 // pixels left and right on their row, within this distance
 };

@@ -66,14 +66,14 @@ struct DenseParams {
   int boundary_views = 1;
   int boundary_max_gap = 10;
   double boundary_min_motion_px = 4.0;
-  int boundary_band_px = 8;              // pixels this close to the outline (either side)
+  int boundary_band_px = 12;             // pixels this close to the outline (either side)
   int boundary_patch_radius = 2;         // (2r+1)^2 patch
   double boundary_max_cost = 5.0;        // a pixel neither motion explains this well has no say
   double boundary_min_flow_px = 1.0;     // ... nor one the two motions move less than this apart
   int boundary_support_radius = 12;      // the evidence is averaged over this window (px) ...
   double boundary_sigma_colour = 20.0;   // ... weighted by colour likeness (8-bit BGR distance) ...
   double boundary_sigma_inv_depth = 0.05;  // ... and inverse-depth likeness (1/m)
-  double boundary_min_evidence = 0.3;    // mean log cost ratio that moves a pixel
+  double boundary_min_evidence = 0.25;   // mean log cost ratio that moves a pixel
 
   // --- static background map ---
   double voxel_size = 0.025;             // metres
