@@ -73,6 +73,8 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readBool("mask_backfill_align", &mask_backfill_align);
   r.readDouble("mask_backfill_align_max_px", &mask_backfill_align_max_px);
   r.readDouble("mask_backfill_align_min_gain", &mask_backfill_align_min_gain);
+  r.readDouble("stray_max_share", &stray_max_share);
+  r.readDouble("stray_min_gap_px", &stray_min_gap_px);
   r.readDouble("fill_hole_max_share", &fill_hole_max_share);
   r.readDouble("depth_edge_disparity", &depth_edge_disparity);
   r.readDouble("carve_margin_disparity", &carve_margin_disparity);
@@ -159,6 +161,9 @@ Status DenseParams::check() const {
        "Dense.mask_backfill_align_max_px must be >= 0");
   need(std::isfinite(mask_backfill_align_min_gain) && mask_backfill_align_min_gain >= 0,
        "Dense.mask_backfill_align_min_gain must be >= 0");
+  need(std::isfinite(stray_max_share) && stray_max_share >= 0 && stray_max_share <= 1,
+       "Dense.stray_max_share must be in [0, 1]");
+  need(std::isfinite(stray_min_gap_px) && stray_min_gap_px >= 0, "Dense.stray_min_gap_px must be >= 0");
   need(pos(depth_edge_disparity), "Dense.depth_edge_disparity must be > 0");
   need(std::isfinite(carve_margin_disparity) && carve_margin_disparity >= 0, "Dense.carve_margin_disparity must be >= 0");
   need(carve_min_votes >= 1, "Dense.carve_min_votes must be >= 1");

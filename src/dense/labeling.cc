@@ -293,6 +293,48 @@ int fillObjectHoles(double max_share, cv::Mat* labels) {
   return changed;
 }
 
+int removeStrayComponents(double max_share, double min_gap_px, cv::Mat* labels) {
+  if (labels->empty() || max_share <= 0) return 0;
+  std::set<int> ids;
+  for (int y = 0; y < labels->rows; ++y) {
+    const int* l = labels->ptr<int>(y);
+    for (int x = 0; x < labels->cols; ++x)
+      if (l[x] > 0) ids.insert(l[x]);
+  }
+  int changed = 0;
+  for (int id : ids) {
+    const cv::Mat mine = *labels == id;
+    cv::Mat comp, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mine, comp, stats, centroids, 8, CV_32S);
+    if (n <= 2) continue;  // one piece
+    int big = 1;
+    for (int c = 2; c < n; ++c)
+      if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(big, cv::CC_STAT_AREA)) big = c;
+    // distance (px) of every pixel to the largest piece
+    cv::Mat gap;
+    cv::distanceTransform(comp != big, gap, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    const double limit = max_share * stats.at<int>(big, cv::CC_STAT_AREA);
+    for (int c = 1; c < n; ++c) {
+      if (c == big || stats.at<int>(c, cv::CC_STAT_AREA) >= limit) continue;
+      const cv::Rect r(stats.at<int>(c, cv::CC_STAT_LEFT), stats.at<int>(c, cv::CC_STAT_TOP),
+                       stats.at<int>(c, cv::CC_STAT_WIDTH), stats.at<int>(c, cv::CC_STAT_HEIGHT));
+      double nearest = 0;
+      cv::minMaxLoc(gap(r), &nearest, nullptr, nullptr, nullptr, comp(r) == c);
+      if (nearest <= min_gap_px) continue;  // close to the body: a part of it cut off by a thin gap
+      for (int y = r.y; y < r.y + r.height; ++y) {
+        const int* cc = comp.ptr<int>(y);
+        int* l = labels->ptr<int>(y);
+        for (int x = r.x; x < r.x + r.width; ++x)
+          if (cc[x] == c) {
+            l[x] = 0;
+            ++changed;
+          }
+      }
+    }
+  }
+  return changed;
+}
+
 int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& masks, double min_inside,
                            double depth_tol, std::vector<int>* labels) {
   const int M = sp.size();

@@ -107,6 +107,7 @@ void DenseStage::process(const FrameMsg& msg) {
   if (keyframe && params_.object_extent_margin_m > 0) cropToObjectExtents(msg, depth, &lab->labels);
   const std::set<int> warped =
       params_.warp_keyframe_masks ? warpKeyframeMasks(msg, keyframe, depth, grey, &lab->labels) : std::set<int>{};
+  removeStrayComponents(params_.stray_max_share, params_.stray_min_gap_px, &lab->labels);
   fillObjectHoles(params_.fill_hole_max_share, &lab->labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(msg.index) + ".png", lab->labels));
   if (params_.mask_backfill_frames > 0) keepMask(msg, lab->labels, warped, grey);
@@ -343,6 +344,7 @@ void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std:
 }
 
 void DenseStage::rewriteMask(std::uint64_t index, cv::Mat* labels) const {
+  removeStrayComponents(params_.stray_max_share, params_.stray_min_gap_px, labels);
   fillObjectHoles(params_.fill_hole_max_share, labels);
   orThrow(writeMaskPng(options_.output_dir + "/masks/" + frameName(index) + ".png", *labels));
 }

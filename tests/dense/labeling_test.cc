@@ -267,6 +267,22 @@ TEST(Labels, SmallEnclosedStaticHolesJoinTheObject) {
   EXPECT_EQ(fillObjectHoles(0.0, &before), 0) << "off";
 }
 
+TEST(Labels, SmallPiecesFarFromTheObjectBecomeStatic) {
+  cv::Mat labels(80, 120, CV_32S, cv::Scalar(0));
+  labels(cv::Rect(10, 10, 40, 40)).setTo(1);  // the body, 1600 px
+  labels(cv::Rect(70, 10, 8, 8)).setTo(1);    // a blob 20 px away, 64 px
+  labels(cv::Rect(53, 30, 6, 6)).setTo(1);    // a piece 3 px from the body
+  labels(cv::Rect(70, 40, 20, 20)).setTo(1);  // a big piece (25 % of the body)
+  labels(cv::Rect(90, 60, 5, 5)).setTo(2);    // another object: its own largest piece
+  cv::Mat before = labels.clone();
+  EXPECT_EQ(removeStrayComponents(0.1, 5.0, &labels), 64);
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(70, 10, 8, 8))), 0) << "far blob removed";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(53, 30, 6, 6)) != 1), 0) << "near piece kept";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(70, 40, 20, 20)) != 1), 0) << "big piece kept";
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(90, 60, 5, 5)) != 2), 0) << "other object kept";
+  EXPECT_EQ(removeStrayComponents(0.0, 5.0, &before), 0) << "off";
+}
+
 // Keyframe pixels of an object that moves 10 px to the right: the object's own pixels carry
 // its texture along, a strip of static wall taken into its keyframe mask does not, and lands on
 // another part of the wall; those pixels leave the warped mask. When most pixels fail (the pose

@@ -42,13 +42,14 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p.boundary_patch_radius = 6;
   p.boundary_support_radius = -1;
   p.boundary_sigma_inv_depth = 0;
+  p.stray_max_share = 2;
   const Status c = p.check();
   EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.object_extent_margin_m"), std::string::npos) << c.message();
   for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames", "Dense.mask_backfill_refresh_keyframes",
                           "Dense.warp_occlusion_margin_m", "Dense.boundary_patch_radius", "Dense.boundary_support_radius",
-                          "Dense.boundary_sigma_inv_depth"})
+                          "Dense.boundary_sigma_inv_depth", "Dense.stray_max_share"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 

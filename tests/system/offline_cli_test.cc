@@ -217,7 +217,7 @@ void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_de
 // Objects: dev_corridor's platform (1) and crosser (2); dev_turntable's spinning (1) and
 // driving (2) objects.
 TEST(OfflineEndToEnd, DevCorridorAccuracy) {
-  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.95, 0.06, 0.86}, {2, 0.9, 0.02, 0.84}});
+  expectAccuracy("dev_corridor", 0.002 * 6.47, 0.45, {{1, 0.95, 0.06, 0.86}, {2, 0.9, 0.02, 0.85}});
 }
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
   expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.9, 0.07, 0.74}, {2, 0.95, 0.06, 0.85}});

@@ -107,6 +107,8 @@ struct DenseParams {
   bool mask_backfill_align = true;
   double mask_backfill_align_max_px = 8.0;
   double mask_backfill_align_min_gain = 0.1;   // ... and lands this much larger a share of them on their grey level
+  double stray_max_share = 0.1;   // pieces of an object's mask below this share of its largest piece ...
+  double stray_min_gap_px = 5.0;  // ... and farther than this from it become static (0 share: off)
   double fill_hole_max_share = 0.25;  // static holes in an object's mask up to this share of its area join it (0: off)
   int label_border = 3;                  // static pixels this close (px) to a non-static one are skipped
   double depth_edge_disparity = 1.0;     // skip pixels whose 4-neighbours differ by more (px disparity)

@@ -105,6 +105,10 @@ int fillFromProjectedMasks(const Superpixels& sp, const std::map<int, cv::Mat>& 
 int cropObjectToBox(const cv::Mat& depth, int label, const SE3& T_object_camera, const StereoRig& rig,
                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, cv::Mat* labels);
 
+// Pieces (8-connected) of an object's region smaller than max_share of its largest piece and
+// more than min_gap_px from it become static (0): blobs on a far wall that a few mislabelled
+// superpixels carried. Returns the pixels changed (0 when max_share <= 0).
+int removeStrayComponents(double max_share, double min_gap_px, cv::Mat* labels);
 // Per-pixel label image (CV_32S) from superpixel labels.
 cv::Mat labelImage(const Superpixels& sp, const std::vector<int>& sp_labels);
 
