@@ -115,39 +115,12 @@ void addEvidence(const cv::Mat& cur, const cv::Mat& prev, const cv::Mat& z, cons
   }
 }
 
-}  // namespace
-
-int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, const StereoRig& rig, int label,
-                          const std::vector<OutlineView>& views, const BoundaryRefineOptions& opt, cv::Mat* labels) {
-  if (views.empty() || label == 0 || depth.empty() || labels->type() != CV_32S || bgr.size() != labels->size() ||
-      bgr.depth() != CV_8U || (bgr.channels() != 3 && bgr.channels() != 1) || depth.size() != labels->size() ||
-      cur.size() != labels->size() || cur.type() != CV_32F || depth.type() != CV_32F)
-    return 0;
-  for (const OutlineView& v : views)
-    if (v.grey_prev.size() != labels->size() || v.grey_prev.type() != CV_32F) return 0;
-  const cv::Mat mine = *labels == label;
-  const cv::Rect box = cv::boundingRect(mine);
-  if (box.empty()) return 0;
-  const int b = std::max(1, opt.band_px), R = std::max(0, opt.support_radius);
-  const cv::Rect image(0, 0, labels->cols, labels->rows);
-  const int m = b + R;
-  const cv::Rect roi = cv::Rect(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m) & image;
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * b + 1, 2 * b + 1));
-  cv::Mat grown, shrunk;
-  cv::dilate(mine(roi), grown, kernel);
-  cv::erode(mine(roi), shrunk, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  const cv::Mat band = grown & ~shrunk;
-  // Evidence is needed within the support window of the band only.
-  const cv::Mat wide = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * m + 1, 2 * m + 1));
-  cv::Mat outer, inner;
-  cv::dilate(mine(roi), outer, wide);
-  cv::erode(mine(roi), inner, wide, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  const cv::Mat needed = outer & ~inner;
-  const cv::Mat z = fillDepthFromBackground(depth, roi, opt.fill_search_px);
-  Evidence ev{cv::Mat::zeros(roi.size(), CV_32F), cv::Mat::zeros(roi.size(), CV_32F)};
-  for (const OutlineView& v : views)
-    addEvidence(cur, v.grey_prev, z, roi, needed, *labels, label, rig, projection(v.T_static), projection(v.T_object), opt,
-                &ev);
+// The pixels of the band (roi coordinates) that the evidence, averaged over the support
+// window with colour and inverse-depth likeness weights, moves: to `label` or to 0.
+std::vector<std::pair<cv::Point, int>> decideBand(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& band,
+                                                  const cv::Mat& z, const Evidence& ev, const cv::Mat& labels,
+                                                  int label, const BoundaryRefineOptions& opt) {
+  const int R = std::max(0, opt.support_radius);
   cv::Mat colour = bgr(roi);
   if (colour.channels() == 1) cv::cvtColor(colour, colour, cv::COLOR_GRAY2BGR);
   colour.convertTo(colour, CV_32FC3);
@@ -166,11 +139,10 @@ int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat&
   std::vector<float> colour_weight(3 * 255 * 255 / 8 + 2);
   for (std::size_t i = 0; i < colour_weight.size(); ++i) colour_weight[i] = std::exp(-8.0f * static_cast<float>(i) / sc);
   const float sd = static_cast<float>(2 * opt.sigma_inv_depth * opt.sigma_inv_depth);
-  int changed = 0;
   std::vector<std::pair<cv::Point, int>> moves;  // decided on the labels as they were
   for (int y = 0; y < roi.height; ++y) {
     const std::uint8_t* bd = band.ptr<std::uint8_t>(y);
-    const int* l = labels->ptr<int>(y + roi.y) + roi.x;
+    const int* l = labels.ptr<int>(y + roi.y) + roi.x;
     for (int x = 0; x < roi.width; ++x) {
       if (!bd[x] || (l[x] != 0 && l[x] != label)) continue;
       const cv::Vec3f c0 = colour.at<cv::Vec3f>(y, x);
@@ -196,11 +168,44 @@ int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat&
       if (a < -opt.min_evidence && l[x] == label) moves.push_back({{x, y}, 0});
     }
   }
-  for (const auto& [p, to] : moves) {
-    labels->at<int>(p.y + roi.y, p.x + roi.x) = to;
-    ++changed;
-  }
-  return changed;
+  return moves;
+}
+
+}  // namespace
+
+int refineOutlineByMotion(const cv::Mat& bgr, const cv::Mat& cur, const cv::Mat& depth, const StereoRig& rig, int label,
+                          const std::vector<OutlineView>& views, const BoundaryRefineOptions& opt, cv::Mat* labels) {
+  if (views.empty() || label == 0 || depth.empty() || labels->type() != CV_32S || bgr.size() != labels->size() ||
+      bgr.depth() != CV_8U || (bgr.channels() != 3 && bgr.channels() != 1) || depth.size() != labels->size() ||
+      cur.size() != labels->size() || cur.type() != CV_32F || depth.type() != CV_32F)
+    return 0;
+  for (const OutlineView& v : views)
+    if (v.grey_prev.size() != labels->size() || v.grey_prev.type() != CV_32F) return 0;
+  const cv::Mat mine = *labels == label;
+  const cv::Rect box = cv::boundingRect(mine);
+  if (box.empty()) return 0;
+  const int b = std::max(1, opt.band_px), R = std::max(0, opt.support_radius);
+  const cv::Rect image(0, 0, labels->cols, labels->rows);
+  const int m = b + R;
+  const cv::Rect roi = cv::Rect(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m) & image;
+  // The pixels within r of the outline, either side.
+  auto ring = [&](int r) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+    cv::Mat grown, shrunk;
+    cv::dilate(mine(roi), grown, kernel);
+    cv::erode(mine(roi), shrunk, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    return cv::Mat(grown & ~shrunk);
+  };
+  const cv::Mat band = ring(b);
+  const cv::Mat needed = ring(m);  // evidence is needed within the support window of the band only
+  const cv::Mat z = fillDepthFromBackground(depth, roi, opt.fill_search_px);
+  Evidence ev{cv::Mat::zeros(roi.size(), CV_32F), cv::Mat::zeros(roi.size(), CV_32F)};
+  for (const OutlineView& v : views)
+    addEvidence(cur, v.grey_prev, z, roi, needed, *labels, label, rig, projection(v.T_static), projection(v.T_object), opt,
+                &ev);
+  const std::vector<std::pair<cv::Point, int>> moves = decideBand(bgr, roi, band, z, ev, *labels, label, opt);
+  for (const auto& [p, to] : moves) labels->at<int>(p.y + roi.y, p.x + roi.x) = to;
+  return static_cast<int>(moves.size());
 }
 
 double meanMotionApart(const cv::Mat& mask, const cv::Mat& depth, const StereoRig& rig, const SE3& a, const SE3& b,
