@@ -257,16 +257,25 @@ int replaceObjectRegion(const cv::Mat& mask, int label, cv::Mat* labels) {
   return changed;
 }
 
-int fillObjectHoles(double max_share, cv::Mat* labels) {
-  if (labels->empty() || max_share <= 0) return 0;
+namespace {
+
+// The object ids (> 0) in a label image (CV_32S).
+std::set<int> objectIds(const cv::Mat& labels) {
   std::set<int> ids;
-  for (int y = 0; y < labels->rows; ++y) {
-    const int* l = labels->ptr<int>(y);
-    for (int x = 0; x < labels->cols; ++x)
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x)
       if (l[x] > 0) ids.insert(l[x]);
   }
+  return ids;
+}
+
+}  // namespace
+
+int fillObjectHoles(double max_share, cv::Mat* labels) {
+  if (labels->empty() || max_share <= 0) return 0;
   int changed = 0;
-  for (int id : ids) {
+  for (int id : objectIds(*labels)) {
     const cv::Mat mine = *labels == id;
     const cv::Rect box = cv::boundingRect(mine);
     if (box.width < 3 || box.height < 3) continue;
@@ -295,14 +304,8 @@ int fillObjectHoles(double max_share, cv::Mat* labels) {
 
 int removeStrayComponents(double max_share, double min_gap_px, cv::Mat* labels) {
   if (labels->empty() || max_share <= 0) return 0;
-  std::set<int> ids;
-  for (int y = 0; y < labels->rows; ++y) {
-    const int* l = labels->ptr<int>(y);
-    for (int x = 0; x < labels->cols; ++x)
-      if (l[x] > 0) ids.insert(l[x]);
-  }
   int changed = 0;
-  for (int id : ids) {
+  for (int id : objectIds(*labels)) {
     const cv::Mat mine = *labels == id;
     cv::Mat comp, stats, centroids;
     const int n = cv::connectedComponentsWithStats(mine, comp, stats, centroids, 8, CV_32S);
