@@ -47,7 +47,6 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readDouble("motion_check_min_gain", &motion_check_min_gain);
   r.readInt("motion_check_region_px", &motion_check_region_px);
   r.readBool("boundary_refine", &boundary_refine);
-  r.readInt("boundary_views", &boundary_views);
   r.readInt("boundary_max_gap", &boundary_max_gap);
   r.readDouble("boundary_min_motion_px", &boundary_min_motion_px);
   r.readInt("boundary_band_px", &boundary_band_px);
@@ -127,7 +126,6 @@ Status DenseParams::check() const {
   need(pos(motion_check_ratio) && motion_check_ratio <= 1, "Dense.motion_check_ratio must be in (0, 1]");
   need(std::isfinite(motion_check_min_gain) && motion_check_min_gain >= 0, "Dense.motion_check_min_gain must be >= 0");
   need(motion_check_region_px >= 0 && motion_check_region_px <= 500, "Dense.motion_check_region_px must be in [0, 500]");
-  need(boundary_views >= 1 && boundary_views <= 4, "Dense.boundary_views must be in [1, 4]");
   need(boundary_max_gap >= 1 && boundary_max_gap <= 30, "Dense.boundary_max_gap must be in [1, 30]");
   need(std::isfinite(boundary_min_motion_px) && boundary_min_motion_px >= 0, "Dense.boundary_min_motion_px must be >= 0");
   need(boundary_band_px >= 1 && boundary_band_px <= 50, "Dense.boundary_band_px must be in [1, 50]");

@@ -306,9 +306,10 @@ int removeStrayComponents(double max_share, double min_gap_px, cv::Mat* labels) 
   if (labels->empty() || max_share <= 0) return 0;
   int changed = 0;
   for (int id : objectIds(*labels)) {
-    const cv::Mat mine = *labels == id;
+    const cv::Mat whole = *labels == id;
+    const cv::Rect box = cv::boundingRect(whole);  // every piece, and the distances between them, lie inside
     cv::Mat comp, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mine, comp, stats, centroids, 8, CV_32S);
+    const int n = cv::connectedComponentsWithStats(whole(box), comp, stats, centroids, 8, CV_32S);
     if (n <= 2) continue;  // one piece
     int big = 1;
     for (int c = 2; c < n; ++c)
@@ -326,7 +327,7 @@ int removeStrayComponents(double max_share, double min_gap_px, cv::Mat* labels) 
       if (nearest <= min_gap_px) continue;  // close to the body: a part of it cut off by a thin gap
       for (int y = r.y; y < r.y + r.height; ++y) {
         const int* cc = comp.ptr<int>(y);
-        int* l = labels->ptr<int>(y);
+        int* l = labels->ptr<int>(box.y + y) + box.x;
         for (int x = r.x; x < r.x + r.width; ++x)
           if (cc[x] == c) {
             l[x] = 0;

@@ -170,42 +170,34 @@ int DenseStage::motionCheck(const std::vector<MotionModelWarp>& models, const cv
 
 std::vector<OutlineView> DenseStage::outlineViews(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey,
                                                   const cv::Mat& depth, const cv::Mat& labels) const {
-  std::vector<OutlineView> views;
   const cv::Mat mine = labels == o.id;
-  auto addView = [&](const PastFrame& p) {
-    const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, labels, p, o.id);
-    if (models.size() != 2) return false;
-    views.push_back({p.grey, models[0].T_prev_cur, models[1].T_prev_cur});
-    return true;
-  };
   const SE3& T_wc = msg.frame->T_world_camera;
   const int last_gap = std::max(params_.motion_check_gap, params_.boundary_max_gap);
-  int first_gap = 0;
   double most_apart = 0;
   const PastFrame* last = nullptr;
-  const PastFrame* slowest = nullptr;
-  for (int gap = params_.motion_check_gap; gap <= last_gap && static_cast<int>(views.size()) < params_.boundary_views;
-       ++gap) {
+  const PastFrame* chosen = nullptr;
+  for (int gap = params_.motion_check_gap; gap <= last_gap; ++gap) {
     const PastFrame* p = framesBack(gap);
     if (!p || p == last) break;  // no frame that far back
     last = p;
     const auto it = p->T_world_object.find(o.id);
     if (it == p->T_world_object.end()) break;  // not tracked then
-    if (first_gap > 0 && gap < 2 * first_gap) continue;
     const SE3 T_prev_world = p->T_world_camera.inverse();
     const SE3 still = T_prev_world * T_wc, moving = T_prev_world * it->second * o.T_world_object.inverse() * T_wc;
     const double apart = meanMotionApart(mine, depth, rig_, still, moving);
-    if (apart < params_.boundary_min_motion_px) {
-      if (apart > most_apart) {
-        most_apart = apart;
-        slowest = p;
-      }
-      continue;
+    if (apart >= params_.boundary_min_motion_px) {
+      chosen = p;
+      break;
     }
-    if (addView(*p) && first_gap == 0) first_gap = gap;
+    if (apart > most_apart) {  // it moved less than that: the frame it moved most since
+      most_apart = apart;
+      chosen = p;
+    }
   }
-  if (views.empty() && slowest) addView(*slowest);  // it moved less than that: the frame it moved most since
-  return views;
+  if (!chosen) return {};
+  const std::vector<MotionModelWarp> models = motionModels(msg, grey, depth, labels, *chosen, o.id);
+  if (models.size() != 2) return {};
+  return {OutlineView{chosen->grey, models[0].T_prev_cur, models[1].T_prev_cur}};
 }
 
 int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
@@ -222,11 +214,9 @@ int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const 
   opt.sigma_inv_depth = params_.boundary_sigma_inv_depth;
   opt.min_evidence = params_.boundary_min_evidence;
   int changed = 0;
-  for (const auto& o : msg.objects->objects) {
-    if (cv::countNonZero(*labels == o.id) == 0) continue;
+  for (const auto& o : msg.objects->objects)
     changed += refineOutlineByMotion(bgr, grey, depth, rig_, o.id, outlineViews(msg, o, grey, depth, *labels), opt,
                                      labels);
-  }
   return changed;
 }
 

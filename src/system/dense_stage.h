@@ -70,10 +70,9 @@ class DenseStage {
   // against the static world. Returns the pixels changed.
   int refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
                        cv::Mat* labels) const;
-  // The earlier frames object o's outline is checked against: the nearest one (from
-  // motion_check_gap back) in which it had moved boundary_min_motion_px against the static
-  // world, then (boundary_views > 1) ones at least twice as far back; when it moved less in
-  // all, the one it moved most since.
+  // The earlier frame object o's outline is checked against (none or one): the nearest one
+  // (from motion_check_gap back) in which it had moved boundary_min_motion_px against the
+  // static world; when it moved less in all, the one it moved most since.
   std::vector<OutlineView> outlineViews(const FrameMsg& msg, const ObjectObservation& o, const cv::Mat& grey,
                                         const cv::Mat& depth, const cv::Mat& labels) const;
   // The frame n back (the oldest kept when fewer), or null when none is kept.

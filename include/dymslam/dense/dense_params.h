@@ -60,10 +60,8 @@ struct DenseParams {
   // object; boundary_refine.h): the log ratio of their patch costs, averaged over the pixels
   // of like colour and depth around it, decides.
   bool boundary_refine = true;
-  // Checked against the nearest earlier frame (from motion_check_gap back) in which the object
-  // had moved boundary_min_motion_px (mean) against the static world, and one at least twice as far
-  // back: boundary_views frames at most, boundary_max_gap back at most.
-  int boundary_views = 1;
+  // Checked against the nearest earlier frame (from motion_check_gap back, boundary_max_gap at
+  // most) in which the object had moved boundary_min_motion_px (mean) against the static world.
   int boundary_max_gap = 10;
   double boundary_min_motion_px = 4.0;
   int boundary_band_px = 12;             // pixels this close to the outline (either side)
