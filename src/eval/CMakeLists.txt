@@ -6,6 +6,7 @@ add_library(dymslam_eval
   evaluate_camera.cc
   evaluate_dense.cc
   evaluate_objects.cc
+  feature_label_metrics.cc
   kitti_metrics.cc
   map_metrics.cc
   mask_metrics.cc

@@ -5,6 +5,7 @@
 #include "dymslam/eval/association.h"
 #include "dymslam/eval/camera_metrics.h"
 #include "dymslam/eval/evaluate.h"
+#include "dymslam/eval/feature_label_metrics.h"
 #include "dymslam/eval/object_association.h"
 #include "dymslam/eval/object_metrics.h"
 
@@ -87,6 +88,34 @@ void scoreObject(const std::vector<ObjectObservation>& obs, const Trajectory* es
   }
 }
 
+// Feature labels against the GT masks of the frames both have (after the association).
+void scoreFeatureLabels(const std::string& gt_masks_dir, const std::string& labels_path, EvalReport* report) {
+  Result<std::map<int, std::vector<FeatureLabelRow>>> rows = readFeatureLabels(labels_path);
+  if (!rows) {
+    LOG_WARN << "feature labels not scored: " << rows.message();
+    return;
+  }
+  FeatureLabelCounts counts;
+  for (const auto& [f, r] : *rows) {
+    const std::string gp = maskPath(gt_masks_dir, f);
+    if (!fs::exists(gp)) continue;
+    Result<cv::Mat> g = readLabelImage(gp);
+    if (!g) {
+      LOG_WARN << "feature labels of frame " << f << " skipped: " << g.message();
+      continue;
+    }
+    counts.add(*g, r);
+    ++report->feature_label_frames;
+  }
+  if (report->feature_label_frames == 0) return;
+  report->static_features_as_object = counts.staticAsObject();
+  for (ObjectResult& o : report->objects) {
+    if (!o.est_id) continue;
+    o.feature_precision = counts.precision(o.gt_id, *o.est_id);
+    o.feature_recall = counts.recall(o.gt_id, *o.est_id);
+  }
+}
+
 }  // namespace
 
 void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const EvalOptions& opt, double tol,
@@ -126,6 +155,7 @@ void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const 
   }
   for (int id : report->estimated_ids)
     if (!used.count(id)) report->false_objects.push_back(id);
+  if (!run.feature_labels.empty() && !gt.masks_dir.empty()) scoreFeatureLabels(gt.masks_dir, run.feature_labels, report);
 }
 
 }  // namespace dymslam

@@ -51,6 +51,8 @@ std::string reportToJson(const EvalReport& r) {
     x["motion_rot_rmse_deg"] = opt(o.motion_rot_rmse_deg);
     x["mask_iou_mean"] = opt(o.mask_iou_mean);
     x["mask_iou_frames"] = o.mask_iou.size();
+    x["feature_precision"] = opt(o.feature_precision);
+    x["feature_recall"] = opt(o.feature_recall);
     x["model_points"] = opt(o.model_points);
     x["model_gt_samples"] = o.model_gt_samples;
     x["model_completeness"] = opt(o.model_completeness);
@@ -77,6 +79,8 @@ std::string reportToJson(const EvalReport& r) {
   j["estimated_object_ids"] = r.estimated_ids;
   j["false_objects"] = r.false_objects;
   j["false_object_count"] = r.false_objects.size();
+  j["feature_label_frames"] = r.feature_label_frames;
+  j["static_features_as_object"] = opt(r.static_features_as_object);
   return j.dump(2) + "\n";
 }
 

@@ -54,6 +54,17 @@ std::string formatReport(const EvalReport& r) {
       s << buf;
     }
     s << "  (tracked = fraction of frames with >= min visible pixels that have an estimate)\n";
+    if (r.feature_label_frames > 0) {
+      s << "\nFeature labels (feature_labels.txt, " << r.feature_label_frames << " frames, against the GT masks)\n";
+      std::snprintf(buf, sizeof(buf), "  %5s %6s %10s %8s\n", "gt_id", "est_id", "precision", "recall");
+      s << buf;
+      for (const auto& o : r.objects) {
+        std::snprintf(buf, sizeof(buf), "  %5d %6s %10s %8s\n", o.gt_id, o.est_id ? std::to_string(*o.est_id).c_str() : "-",
+                      fmt(o.feature_precision, "%.3f").c_str(), fmt(o.feature_recall, "%.3f").c_str());
+        s << buf;
+      }
+      s << row("static features labelled an object", fmt(r.static_features_as_object, "%.4f"));
+    }
     bool models = false;
     for (const auto& o : r.objects) models |= o.model_points.has_value();
     if (models) {

@@ -46,6 +46,7 @@ Result<RunOutput> loadRunOutput(const std::string& dir) {
   }
   if (fs::is_directory(d / "masks")) run.masks_dir = (d / "masks").string();
   if (fs::exists(d / "static_map.ply")) run.static_map_ply = (d / "static_map.ply").string();
+  if (fs::exists(d / "feature_labels.txt")) run.feature_labels = (d / "feature_labels.txt").string();
   return run;
 }
 

@@ -50,7 +50,7 @@ Status clearEarlierOutputs(const std::string& dir, int* removed) {
     if (fs::remove(p, e)) ++*removed;
     else if (e) fail = e;
   };
-  for (const char* name : {"static_map.ply", "summary.json", "timing.json", "capture.json", "capture_frames.txt"})
+  for (const char* name : {"static_map.ply", "feature_labels.txt", "summary.json", "timing.json", "capture.json", "capture_frames.txt"})
     drop(fs::path(dir) / name);
   auto files_in = [&](const fs::path& sub, const char* ext) {
     if (!fs::is_directory(sub, ec)) return;
@@ -117,6 +117,27 @@ Status RunWriter::writeObjectPose(int id, double timestamp, const SE3& T) {
     it = objects_.emplace(id, std::move(f.value())).first;
   }
   return it->second->append(formatTumLine(timestamp, T));
+}
+
+Status RunWriter::writeFeatureLabels(std::uint64_t frame, const std::vector<LabelledFeature>& features) {
+  if (!labels_) {
+    auto f = LineFile::open(dir_ + "/feature_labels.txt");
+    if (!f) return f.error();
+    labels_ = std::move(f.value());
+    Status s = labels_->append("# frame track_id u v disparity label (0 static, k object k, -1 unknown)");
+    if (!s) return s;
+  }
+  if (features.empty()) return Status::Ok();
+  std::string block;
+  block.reserve(features.size() * 32);
+  char line[96];
+  for (const LabelledFeature& f : features) {
+    if (!block.empty()) block += '\n';
+    std::snprintf(line, sizeof line, "%llu %ld %.2f %.2f %.2f %d", static_cast<unsigned long long>(frame), f.track_id,
+                  f.u, f.v, f.disparity, f.label);
+    block += line;
+  }
+  return labels_->append(block);
 }
 
 std::string timingJson(const Profiler& profiler, const RunSummary& summary) {

@@ -276,6 +276,13 @@ struct System::Impl {
       if (!st) throw std::runtime_error(st.message());
     };
     if (writer) orThrow(writer->writeCameraPose(m.index, m.timestamp, T, estimated));
+    if (writer && params.feature_labels && m.objects && m.frame) {
+      std::vector<LabelledFeature> labelled;
+      labelled.reserve(m.frame->features.size());
+      for (const Feature& f : m.frame->features)
+        labelled.push_back({f.track_id, f.kp.pt.x, f.kp.pt.y, f.u_right >= 0 ? f.kp.pt.x - f.u_right : -1.0f, f.label});
+      orThrow(writer->writeFeatureLabels(m.index, labelled));
+    }
     recent_times[m.index] = m.timestamp;
     while (recent_times.size() > 64) recent_times.erase(recent_times.begin());
     if (m.objects && estimated) {

@@ -69,6 +69,7 @@ Status SystemParams::load(const cv::FileNode& root) {
   r.readInt("dense_nice", &dense_nice);
   if (dense_nice < 0 || dense_nice > 19) r.fail("dense_nice", "must be in [0, 19]");
   r.readInt("scene_every_frames", &scene_every_frames);
+  r.readBool("feature_labels", &feature_labels);
   if (scene_every_frames < 0) r.fail("scene_every_frames", "must be >= 0");
   errors = r.errors();
   for (Status s : {tracker.load(root), mapping.load(root), segmenter.load(root), dense_params.load(root)})

@@ -61,6 +61,30 @@ TEST_F(RunWriterTest, ObjectTrajectoriesGetTheirOwnDirectory) {
   EXPECT_FALSE((*w)->writeObjectPose(0, 0.5, SE3::Identity()));
 }
 
+TEST_F(RunWriterTest, FeatureLabelsGetALineEachFlushedPerFrame) {
+  auto w = RunWriter::create(dir_);
+  ASSERT_TRUE(w.ok());
+  ASSERT_TRUE((*w)->writeFeatureLabels(4, {{17, 10.5f, 20.25f, 3.5f, 2}, {-1, 1.f, 2.f, -1.f, -1}}));
+  ASSERT_TRUE((*w)->writeFeatureLabels(5, {}));  // a frame without features adds nothing
+  ASSERT_TRUE((*w)->writeFeatureLabels(6, {{18, 0.f, 0.f, 8.f, 0}}));
+  const auto l = lines(dir_ + "/feature_labels.txt");  // before the writer is closed
+  ASSERT_EQ(l.size(), 4u);
+  EXPECT_EQ(l[0][0], '#');
+  std::istringstream first(l[1]);
+  long frame, track;
+  double u, v, disparity;
+  int label;
+  first >> frame >> track >> u >> v >> disparity >> label;
+  EXPECT_EQ(frame, 4);
+  EXPECT_EQ(track, 17);
+  EXPECT_DOUBLE_EQ(u, 10.5);
+  EXPECT_DOUBLE_EQ(v, 20.25);
+  EXPECT_DOUBLE_EQ(disparity, 3.5);
+  EXPECT_EQ(label, 2);
+  EXPECT_EQ(l[2], "4 -1 1.00 2.00 -1.00 -1");
+  EXPECT_EQ(l[3].substr(0, 5), "6 18 ");
+}
+
 TEST_F(RunWriterTest, OutputsOfAnEarlierRunAreRemovedAndOtherFilesKept) {
   namespace fs = std::filesystem;
   {
@@ -75,11 +99,12 @@ TEST_F(RunWriterTest, OutputsOfAnEarlierRunAreRemovedAndOtherFilesKept) {
   std::ofstream(dir_ + "/objects/5/model.ply") << "x";
   std::ofstream(dir_ + "/objects/5/mine.txt") << "mine";
   std::ofstream(dir_ + "/static_map.ply") << "x";
+  std::ofstream(dir_ + "/feature_labels.txt") << "x";
   std::ofstream(dir_ + "/README.txt") << "mine";
   int removed = -1;
   auto w = RunWriter::create(dir_, &removed);
   ASSERT_TRUE(w.ok());
-  EXPECT_EQ(removed, 5);  // 2 trajectories, a model, a mask, the static map
+  EXPECT_EQ(removed, 6);  // 2 trajectories, a model, a mask, the static map, the feature labels
   EXPECT_FALSE(fs::exists(dir_ + "/objects/2"));
   EXPECT_FALSE(fs::exists(dir_ + "/objects/5/trajectory_tum.txt"));
   EXPECT_FALSE(fs::exists(dir_ + "/masks/000007.png"));

@@ -3,12 +3,14 @@
 #include "dymslam/system/system.h"
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "common/temp_dir.h"
-
-#include <filesystem>
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/io/sequence.h"
@@ -119,6 +121,27 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   ASSERT_TRUE(obj_a.ok() && obj_t.ok());
   EXPECT_FALSE(obj_a->empty());
   EXPECT_EQ(*obj_a, *obj_t);
+  // Every frame's features with their labels; the platform's (object 1) among them from
+  // frame 7 on, never before it is found.
+  std::ifstream labels(tmp("seq_a") + "/feature_labels.txt");
+  std::set<long> frames;
+  long first_object_frame = -1, object_lines = 0;
+  for (std::string line; std::getline(labels, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    long frame, track;
+    double u, v, disparity;
+    int label;
+    ASSERT_TRUE(in >> frame >> track >> u >> v >> disparity >> label) << line;
+    frames.insert(frame);
+    if (label == 1) {
+      ++object_lines;
+      if (first_object_frame < 0) first_object_frame = frame;
+    }
+  }
+  EXPECT_EQ(frames.size(), 25u);
+  EXPECT_GE(object_lines, 100);
+  EXPECT_GE(first_object_frame, 5);
 }
 
 TEST(SystemTest, SkippedFrameKeepsOneKittiLinePerInputFrame) {

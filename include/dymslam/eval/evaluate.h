@@ -56,6 +56,10 @@ struct ObjectResult {
   std::optional<double> motion_trans_rmse_m, motion_rot_rmse_deg;
   std::optional<double> mask_iou_mean;
   std::vector<std::pair<int, double>> mask_iou;  // (frame, IoU)
+  // Feature labels (feature_labels.txt) against the GT masks: of the features labelled with
+  // the associated id, the share on the object; of the object's stereo features, the share
+  // labelled with it.
+  std::optional<double> feature_precision, feature_recall;
   SE3 offset = SE3::Identity();                  // X with T_est ≈ T_gt X
   std::vector<Eigen::Vector3d> gt_pos, est_pos;  // est_pos = (T_est X^-1).t, for plots
   // Dense object model (objects/<est_id>/model.ply) against GT surface samples, both in the
@@ -84,6 +88,8 @@ struct EvalReport {
   std::vector<ObjectResult> objects;          // one per ground-truth object id
   std::vector<int> estimated_ids;             // all ids seen in the run (trajectories, masks)
   std::vector<int> false_objects;             // estimated ids associated with no GT object
+  int feature_label_frames = 0;               // frames of feature_labels.txt scored
+  std::optional<double> static_features_as_object;  // share of GT-static features labelled an object
   std::optional<StaticMapResult> static_map;  // nullopt: the run has no static_map.ply
 };
 

@@ -5,6 +5,7 @@
 //   RUN/masks/%06d.png                    label image (0 static, k = object k), 8/16-bit
 //   RUN/static_map.ply                    static map, world frame (binary PLY, see core/ply_io.h)
 //   RUN/objects/<id>/model.ply            object model, in the estimated object frame
+//   RUN/feature_labels.txt                per frame and feature: frame track_id u v disparity label
 #pragma once
 
 #include <map>
@@ -19,6 +20,7 @@ struct RunOutput {
   std::map<int, Trajectory> objects;         // estimated id -> trajectory
   std::string masks_dir;                     // empty when RUN/masks/ does not exist
   std::string static_map_ply;                // empty when RUN/static_map.ply does not exist
+  std::string feature_labels;                // empty when RUN/feature_labels.txt does not exist
   std::map<int, std::string> object_models;  // estimated id -> objects/<id>/model.ply (existing)
 };
 

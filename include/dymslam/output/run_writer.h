@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/profiler.h"
@@ -45,6 +46,14 @@ struct RunSummary {
   std::string mode;  // "threaded" | "sequential" | "live"
 };
 
+// One feature of a frame with its motion label, as feature_labels.txt has it.
+struct LabelledFeature {
+  long track_id = -1;     // stable along the feature's track (-1: none)
+  float u = 0, v = 0;     // left-image pixel
+  float disparity = -1;   // u_left - u_right (-1: no stereo match)
+  int label = 0;          // 0 static, k = object k, -1 unknown
+};
+
 // Copies the counts the system keeps (processed, dropped, losses, maps, objects, mode) from
 // System::summary() into a front-end's summary; the front-end's own fields are left alone.
 void takeSystemCounts(const RunSummary& system, RunSummary* run);
@@ -65,6 +74,10 @@ class RunWriter {
   // T_world_object of object `id` (>= 1) at one frame.
   Status writeObjectPose(int id, double timestamp, const SE3& T_world_object);
 
+  // The features of one frame with their labels: a line each in feature_labels.txt
+  // ("frame track_id u v disparity label"), the frame's lines flushed together.
+  Status writeFeatureLabels(std::uint64_t frame, const std::vector<LabelledFeature>& features);
+
   Status writeTiming(const Profiler& profiler, const RunSummary& summary) const;
   Status writeSummary(const RunSummary& summary) const;
 
@@ -73,7 +86,7 @@ class RunWriter {
  private:
   explicit RunWriter(std::string dir) : dir_(std::move(dir)) {}
   std::string dir_;
-  std::unique_ptr<LineFile> tum_, kitti_;
+  std::unique_ptr<LineFile> tum_, kitti_, labels_;
   std::map<int, std::unique_ptr<LineFile>> objects_;
   SE3 last_pose_ = SE3::Identity();
 };
