@@ -292,12 +292,6 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       for (int i : before)  // cluster features the gate removed do not keep the label
         if (!stays[i] && out.feature_labels[i] == obj.id) out.feature_labels[i] = -1;
     }
-    if (consecutive) {
-      std::vector<int> pruned;
-      pruneStatic(frame, rig, &obj, &feats, &pruned);
-      for (int i : pruned)
-        if (out.feature_labels[i] == obj.id) out.feature_labels[i] = -1;
-    }
     for (int i : feats) claimed[i] = 1;
     std::sort(feats.begin(), feats.end());
     for (int i : feats) out.feature_labels[i] = obj.id;

@@ -85,57 +85,27 @@ void ObjectTracker::growFeatures(const TrackedFrame& frame, const StereoRig& rig
       }
     }
     if (!near) continue;
-    const auto r = longBaselineResiduals(frame, rig, obj, f);
-    if (r && r->first <= params_.object_huber_px && r->first + params_.grow_margin_px <= r->second)
-      add.push_back(static_cast<int>(i));
-  }
-  feats->insert(feats->end(), add.begin(), add.end());
-}
-
-// The oldest sample of the feature's track within the window whose camera and object poses
-// are known, moved to this frame under the object's motion and under the ego-motion: the two
-// stereo reprojection errors (object, ego). A long baseline separates a slow object from the
-// background. nullopt: no such sample.
-std::optional<std::pair<double, double>> ObjectTracker::longBaselineResiduals(const TrackedFrame& frame, const StereoRig& rig,
-                                                                             const ObjectState& obj, const Feature& f) const {
-  if (f.track_id < 0 || !f.hasDepth() || f.u_right < 0) return std::nullopt;
-  const auto th = track_history_.find(f.track_id);
-  if (th == track_history_.end()) return std::nullopt;
-  for (const auto& [idx, p_then] : th->second) {
-    if (idx >= frame.index) break;
-    if (idx + params_.grow_window_frames < th->second.back().first) continue;  // within the window of its last sample
-    const auto cam = camera_poses_.find(idx);
-    const auto oit = std::find_if(obj.T_co_history.begin(), obj.T_co_history.end(),
-                                  [idx = idx](const auto& e) { return e.first == idx; });
-    if (cam == camera_poses_.end() || oit == obj.T_co_history.end()) continue;
-    const SE3 M_obj = obj.T_co * oit->second.inverse();
-    const SE3 M_ego = frame.T_world_camera.inverse() * cam->second;
-    const Eigen::Vector3d obs(f.kp.pt.x, f.kp.pt.y, f.u_right);
-    return std::make_pair(stereoReprojectionError(rig, M_obj, p_then, obs), stereoReprojectionError(rig, M_ego, p_then, obs));
-  }
-  return std::nullopt;
-}
-
-// Features whose track the ego-motion explains by prune_margin_px better than the object's
-// motion, over the long baseline, leave the object (and so do their stored points): background
-// next to a slow object fits its motion frame to frame.
-void ObjectTracker::pruneStatic(const TrackedFrame& frame, const StereoRig& rig, ObjectState* obj, std::vector<int>* feats,
-                                std::vector<int>* pruned) const {
-  if (params_.prune_margin_px <= 0) return;
-  std::vector<int> stay;
-  for (int i : *feats) {
-    const Feature& f = frame.features[i];
-    const auto r = longBaselineResiduals(frame, rig, *obj, f);
-    if (r && r->second + params_.prune_margin_px <= r->first) {
-      pruned->push_back(i);
-      obj->points.erase(f.track_id);
-      for (ObjectWindowFrame& w : obj->window)
-        w.obs.erase(std::remove_if(w.obs.begin(), w.obs.end(), [&](const auto& o) { return o.first == f.track_id; }), w.obs.end());
-    } else {
-      stay.push_back(i);
+    // The oldest sample of the track within the window whose camera and object poses are
+    // known: a long baseline separates a slow object from the background.
+    const auto th = track_history_.find(f.track_id);
+    if (th == track_history_.end()) continue;
+    for (const auto& [idx, p_then] : th->second) {
+      if (idx >= frame.index) break;
+      if (idx + params_.grow_window_frames < th->second.back().first) continue;  // within the window of its last sample
+      const auto cam = camera_poses_.find(idx);
+      const auto oit = std::find_if(obj.T_co_history.begin(), obj.T_co_history.end(),
+                                    [idx = idx](const auto& e) { return e.first == idx; });
+      if (cam == camera_poses_.end() || oit == obj.T_co_history.end()) continue;
+      const SE3 M_obj = obj.T_co * oit->second.inverse();
+      const SE3 M_ego = frame.T_world_camera.inverse() * cam->second;
+      const Eigen::Vector3d obs(f.kp.pt.x, f.kp.pt.y, f.u_right);
+      const double r_obj = stereoReprojectionError(rig, M_obj, p_then, obs);
+      if (r_obj <= params_.object_huber_px && r_obj + params_.grow_margin_px <= stereoReprojectionError(rig, M_ego, p_then, obs))
+        add.push_back(static_cast<int>(i));
+      break;
     }
   }
-  *feats = std::move(stay);
+  feats->insert(feats->end(), add.begin(), add.end());
 }
 
 void ObjectTracker::recordTracks(const TrackedFrame& frame) {

@@ -69,7 +69,6 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("grow_depth_m", &grow_depth_m);
   r.readDouble("grow_margin_px", &grow_margin_px);
   r.readInt("grow_window_frames", &grow_window_frames);
-  r.readDouble("prune_margin_px", &prune_margin_px);
   r.readDouble("object_fit_px", &object_fit_px);
   r.readInt("drift_frames", &drift_frames);
   r.readInt("drift_min_samples", &drift_min_samples);
@@ -146,7 +145,6 @@ Status SegmentationParams::check() const {
   need(fin(grow_radius_px) && grow_radius_px >= 0, "Segmentation.grow_radius_px must be >= 0 (0: off)");
   need(fin(grow_depth_m) && grow_depth_m > 0, "Segmentation.grow_depth_m must be > 0");
   need(fin(grow_margin_px) && grow_margin_px >= 0, "Segmentation.grow_margin_px must be >= 0");
-  need(fin(prune_margin_px) && prune_margin_px >= 0, "Segmentation.prune_margin_px must be >= 0");
   need(grow_window_frames >= 1 && grow_window_frames <= 30, "Segmentation.grow_window_frames must be in [1, 30]");
   need(fin(object_fit_px) && object_fit_px > 0, "Segmentation.object_fit_px must be > 0");
   need(drift_frames >= 0 && drift_frames <= 100, "Segmentation.drift_frames must be in [0, 100]");

@@ -15,6 +15,29 @@ bool strongerFirst(const cv::KeyPoint& a, const cv::KeyPoint& b) {
   return a.pt.x < b.pt.x;
 }
 
+// In each focus box, the strongest of `candidates` in every cell_px square cell (cells anchored
+// at the box's corner; a corner in two overlapping boxes is taken once).
+template <class Take>
+void addFocusCorners(const std::vector<cv::Rect>& focus, int cell_px, std::vector<cv::KeyPoint> candidates, Take take) {
+  std::sort(candidates.begin(), candidates.end(), strongerFirst);
+  std::vector<char> used(candidates.size(), 0);
+  for (const cv::Rect& box : focus) {
+    if (box.width <= 0 || box.height <= 0) continue;
+    const int nc = (box.width + cell_px - 1) / cell_px, nr = (box.height + cell_px - 1) / cell_px;
+    std::vector<char> filled(static_cast<std::size_t>(nc) * nr, 0);
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      if (used[k]) continue;
+      const cv::Point2f& p = candidates[k].pt;
+      if (!box.contains(cv::Point(static_cast<int>(p.x), static_cast<int>(p.y)))) continue;
+      const std::size_t c = static_cast<std::size_t>((static_cast<int>(p.y) - box.y) / cell_px) * nc +
+                            (static_cast<int>(p.x) - box.x) / cell_px;
+      if (filled[c]) continue;
+      filled[c] = used[k] = 1;
+      take(candidates[k]);
+    }
+  }
+}
+
 }  // namespace
 
 FeatureExtractor::FeatureExtractor(const TrackerParams& params) : params_(params) {
@@ -24,8 +47,8 @@ FeatureExtractor::FeatureExtractor(const TrackerParams& params) : params_(params
                          params.fast_threshold);
 }
 
-void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints,
-                               cv::Mat* descriptors) const {
+void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors,
+                               const std::vector<cv::Rect>& focus) const {
   keypoints->clear();
   *descriptors = cv::Mat(0, 32, CV_8U);
   const int b = params_.border;
@@ -54,21 +77,25 @@ void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* k
     cells[cy * gc + cx].push_back(kp);
   }
 
+  auto take = [&](cv::KeyPoint kp) {
+    kp.angle = 0;  // upright descriptors: in-plane rotation between frames is small
+    kp.octave = 0;
+    kp.size = 31;
+    keypoints->push_back(kp);
+  };
+  std::vector<cv::KeyPoint> left_over;  // corners a grid cell's quota left out
   for (int cy = 0; cy < gr; ++cy) {
     for (int cx = 0; cx < gc; ++cx) {
       auto& cell = cells[cy * gc + cx];
       if (static_cast<int>(cell.size()) > per_cell) {
         std::partial_sort(cell.begin(), cell.begin() + per_cell, cell.end(), strongerFirst);
+        if (!focus.empty()) left_over.insert(left_over.end(), cell.begin() + per_cell, cell.end());
         cell.resize(per_cell);
       }
-      for (auto& kp : cell) {
-        kp.angle = 0;  // upright descriptors: in-plane rotation between frames is small
-        kp.octave = 0;
-        kp.size = 31;
-        keypoints->push_back(kp);
-      }
+      for (auto& kp : cell) take(kp);
     }
   }
+  if (params_.focus_cell_px > 0 && !focus.empty()) addFocusCorners(focus, params_.focus_cell_px, std::move(left_over), take);
   std::sort(keypoints->begin(), keypoints->end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
     if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
     return a.pt.x < b.pt.x;

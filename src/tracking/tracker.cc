@@ -84,6 +84,43 @@ void Tracker::applyMapPoints(const std::unordered_map<long, Eigen::Vector3d>& po
   }
 }
 
+void Tracker::focusBoxes(std::vector<cv::Rect>* left, std::vector<cv::Rect>* right) const {
+  left->clear();
+  right->clear();
+  if (params_.focus_cell_px <= 0 || !has_prev_ || labels_.empty()) return;
+  struct Samples {
+    std::vector<float> u, v, d;
+  };
+  std::map<int, Samples> objects;
+  for (const Feature& f : prev_.features) {
+    const auto it = f.track_id >= 0 ? labels_.find(f.track_id) : labels_.end();
+    if (it == labels_.end() || it->second <= 0) continue;
+    Samples& s = objects[it->second];
+    s.u.push_back(f.kp.pt.x);
+    s.v.push_back(f.kp.pt.y);
+    if (f.u_right >= 0) s.d.push_back(f.kp.pt.x - f.u_right);
+  }
+  // the 10th and 90th percentiles: a few stray labels do not widen the box
+  auto range = [](std::vector<float> x) {
+    std::sort(x.begin(), x.end());
+    const std::size_t lo = x.size() / 10, hi = x.size() - 1 - x.size() / 10;
+    return std::make_pair(x[lo], x[hi]);
+  };
+  const cv::Rect image(0, 0, rig_.width, rig_.height);
+  const float m = static_cast<float>(params_.focus_margin_px);
+  for (const auto& [label, s] : objects) {
+    if (s.u.size() < 5) continue;
+    const auto [u0, u1] = range(s.u);
+    const auto [v0, v1] = range(s.v);
+    const auto [d0, d1] = s.d.empty() ? std::make_pair(0.0f, 0.0f) : range(s.d);
+    const cv::Rect l(cv::Point(static_cast<int>(u0 - m), static_cast<int>(v0 - m)),
+                     cv::Point(static_cast<int>(u1 + m) + 1, static_cast<int>(v1 + m) + 1));
+    left->push_back(l & image);
+    const cv::Rect r(cv::Point(static_cast<int>(u0 - d1 - m), l.y), cv::Point(static_cast<int>(u1 - d0 + m) + 1, l.br().y));
+    right->push_back(r & image);
+  }
+}
+
 void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out) {
   std::vector<cv::KeyPoint> kl, kr;
   cv::Mat dl, dr;
@@ -92,8 +129,10 @@ void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, T
     ScopedTimer t(profiler_, "track.features");
     out->left_gray = toGray(left);
     right_gray = toGray(right);
-    extractor_->extract(out->left_gray, &kl, &dl);
-    if (!right_gray.empty() && right_gray.size() == out->left_gray.size()) extractor_->extract(right_gray, &kr, &dr);
+    std::vector<cv::Rect> focus_l, focus_r;
+    focusBoxes(&focus_l, &focus_r);
+    extractor_->extract(out->left_gray, &kl, &dl, focus_l);
+    if (!right_gray.empty() && right_gray.size() == out->left_gray.size()) extractor_->extract(right_gray, &kr, &dr, focus_r);
   }
   ScopedTimer t(profiler_, "track.stereo");
   std::vector<float> ur;

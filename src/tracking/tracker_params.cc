@@ -17,6 +17,8 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readInt("fast_threshold", &fast_threshold);
   r.readInt("fast_min_threshold", &fast_min_threshold);
   r.readInt("border", &border);
+  r.readInt("focus_cell_px", &focus_cell_px);
+  r.readInt("focus_margin_px", &focus_margin_px);
   r.readDouble("stereo_row_band", &stereo_row_band);
   r.readInt("stereo_max_hamming", &stereo_max_hamming);
   r.readDouble("stereo_ratio", &stereo_ratio);
@@ -60,6 +62,8 @@ Status TrackerParams::check() const {
   need(n_features >= 10 && n_features <= 100000, "Tracker.n_features must be in [10, 100000] (got " + std::to_string(n_features) + ")");
   need(grid_cols >= 1 && grid_cols <= 200, "Tracker.grid_cols must be in [1, 200]");
   need(grid_rows >= 1 && grid_rows <= 200, "Tracker.grid_rows must be in [1, 200]");
+  need(focus_cell_px == 0 || (focus_cell_px >= 4 && focus_cell_px <= 64), "Tracker.focus_cell_px must be 0 or in [4, 64]");
+  need(focus_margin_px >= 0 && focus_margin_px <= 100, "Tracker.focus_margin_px must be in [0, 100]");
   need(fast_threshold >= 1 && fast_threshold <= 255, "Tracker.fast_threshold must be in [1, 255]");
   need(fast_min_threshold >= 1 && fast_min_threshold <= fast_threshold,
        "Tracker.fast_min_threshold must be in [1, fast_threshold]");

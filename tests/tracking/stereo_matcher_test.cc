@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -123,6 +124,37 @@ TEST(Features, SpreadOverTheGrid) {
   int quadrant[4] = {0, 0, 0, 0};
   for (const auto& kp : k) quadrant[(kp.pt.x > 336) + 2 * (kp.pt.y > 188)]++;
   for (int q : quadrant) EXPECT_GT(q, static_cast<int>(k.size()) / 6);
+}
+
+TEST(Features, FocusBoxGetsOneMoreCornerPerCell) {
+  TrackerParams p;
+  p.focus_cell_px = 10;
+  FeatureExtractor fe(p);
+  const cv::Mat img = texture(0, 672, 376);
+  std::vector<cv::KeyPoint> base, focused;
+  cv::Mat d0, d1;
+  fe.extract(img, &base, &d0);
+  const cv::Rect box(300, 150, 60, 40);  // 6 x 4 cells
+  fe.extract(img, &focused, &d1, {box});
+  ASSERT_EQ(d1.rows, static_cast<int>(focused.size()));
+  auto inside = [&](const std::vector<cv::KeyPoint>& k) {
+    int n = 0;
+    for (const auto& kp : k) n += box.contains(cv::Point(static_cast<int>(kp.pt.x), static_cast<int>(kp.pt.y)));
+    return n;
+  };
+  const int added = static_cast<int>(focused.size() - base.size());
+  EXPECT_GT(added, 12);      // the texture has spare corners in most cells
+  EXPECT_LE(added, 6 * 4);   // at most one per cell
+  EXPECT_EQ(inside(focused) - inside(base), added);  // all of them in the box
+  // the grid's corners are all still there, and none is taken twice
+  std::set<std::pair<float, float>> seen;
+  for (const auto& kp : focused) EXPECT_TRUE(seen.insert({kp.pt.x, kp.pt.y}).second);
+  for (const auto& kp : base) EXPECT_TRUE(seen.count({kp.pt.x, kp.pt.y}));
+  // off: the box changes nothing
+  TrackerParams off;
+  std::vector<cv::KeyPoint> k;
+  FeatureExtractor(off).extract(img, &k, &d1, {box});
+  EXPECT_EQ(k.size(), base.size());
 }
 
 }  // namespace

@@ -151,6 +151,47 @@ TEST(Tracker, TurntableWithPartOfTheBackgroundRemoved) {
   EXPECT_LT(e.rot_unaligned_deg, 0.3);
 }
 
+TEST(Tracker, ObjectsLabelledInTheFrameBeforeGetDenserFeatures) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const std::string dir = kData + "/dev_corridor";
+  auto frame = [&](int i) {
+    StereoFrame f;
+    f.index = i;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    return f;
+  };
+  const cv::Rect region(250, 120, 120, 100);
+  auto countIn = [&](const TrackedFrame& t, int* stereo) {
+    int n = 0;
+    *stereo = 0;
+    for (const Feature& f : t.features)
+      if (region.contains(cv::Point(static_cast<int>(f.kp.pt.x), static_cast<int>(f.kp.pt.y)))) {
+        ++n;
+        *stereo += f.u_right >= 0;
+      }
+    return n;
+  };
+  int counts[2], stereo[2];
+  for (int focus : {0, 1}) {
+    TrackerParams p;
+    p.focus_cell_px = focus ? 12 : 0;
+    Tracker tracker(test::devRig(), p);
+    const TrackedFrame t0 = tracker.track(frame(0));
+    std::map<long, int> labels;  // the tracks in the region are object 5
+    for (const Feature& f : t0.features)
+      if (region.contains(cv::Point(static_cast<int>(f.kp.pt.x), static_cast<int>(f.kp.pt.y)))) labels[f.track_id] = 5;
+    tracker.setStaticLabels(labels);
+    const TrackedFrame t1 = tracker.track(frame(1));
+    counts[focus] = countIn(t1, &stereo[focus]);
+    EXPECT_EQ(t1.state, TrackingState::kOk);
+  }
+  // the box of the labelled features (about the region) gets up to one more per 12 px cell
+  EXPECT_GT(counts[1], counts[0] + 20) << counts[0] << " -> " << counts[1];
+  EXPECT_LE(counts[1], counts[0] + (120 / 12 + 2) * (100 / 12 + 2));
+  EXPECT_GT(stereo[1], stereo[0] + 10);  // and most of the new ones are matched in the right image
+}
+
 TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
   if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
   const RunResult a = runSequence("dev_corridor", 15), b = runSequence("dev_corridor", 15);

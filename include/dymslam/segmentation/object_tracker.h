@@ -17,7 +17,6 @@
 #include <optional>
 #include <unordered_map>
 #include <unordered_set>
-#include <utility>
 #include <vector>
 
 #include "dymslam/core/pose.h"
@@ -108,10 +107,6 @@ class ObjectTracker {
   std::vector<int> updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
                               const StereoRig& rig, bool consecutive, const std::vector<char>& claimed);
   void gateDepth(const TrackedFrame& frame, std::vector<int>* feats) const;
-  std::optional<std::pair<double, double>> longBaselineResiduals(const TrackedFrame& frame, const StereoRig& rig,
-                                                                 const ObjectState& obj, const Feature& f) const;
-  void pruneStatic(const TrackedFrame& frame, const StereoRig& rig, ObjectState* obj, std::vector<int>* feats,
-                   std::vector<int>* pruned) const;
   // Returns the keys of the points dropped as outliers of the solve.
   std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
   SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;

@@ -95,9 +95,6 @@ struct SegmentationParams {
   double grow_depth_m = 0.2;
   double grow_margin_px = 1.0;
   int grow_window_frames = 8;
-  // Pruning: an object's features whose track (same window) the ego-motion explains by
-  // prune_margin_px better than the object's motion leave it (0: off).
-  double prune_margin_px = 0;
   double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
   int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
   int object_ba_iterations = 5;

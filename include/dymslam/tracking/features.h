@@ -18,7 +18,10 @@ class FeatureExtractor {
   explicit FeatureExtractor(const TrackerParams& params);
   // gray: CV_8UC1. Keypoints are spread over the grid (a quota of ceil(n_features / cells)
   // strongest FAST corners per cell), sorted by row then column; descriptors: one 32-byte row per keypoint. Blank images give none.
-  void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors) const;
+  // Focus boxes (optional): in each, the strongest corner not taken yet of every
+  // focus_cell_px square cell is added (params.focus_cell_px > 0).
+  void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors,
+               const std::vector<cv::Rect>& focus = {}) const;
 
  private:
   TrackerParams params_;

@@ -17,6 +17,12 @@ struct TrackerParams {
   int fast_threshold = 20;     // strong corners; weaker ones fill cells that lack strong ones
   int fast_min_threshold = 7;  // weakest corner FAST detects
   int border = 20;             // pixels kept free at the image border (>= ORB patch radius 15 + 1)
+  // Moving objects get denser features: in the box of the features labelled with an object in
+  // the frame before (grown by focus_margin_px), one more corner per focus_cell_px square
+  // cell (0: off). An object is small against the grid's cells, so its share of the
+  // features is small, and its motion is found from few of them.
+  int focus_cell_px = 0;
+  int focus_margin_px = 8;
 
   // --- stereo matching along rows ---
   double stereo_row_band = 2.0;      // |v_left - v_right| tolerance (px)
