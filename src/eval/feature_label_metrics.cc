@@ -37,37 +37,33 @@ void FeatureLabelCounts::add(const cv::Mat& gt, const std::vector<FeatureLabelRo
   }
 }
 
-std::optional<double> FeatureLabelCounts::precision(int gt, int est) const {
-  long all = 0, hit = 0;
+namespace {
+
+// Of the counted features (GT label, est label) that `in` selects, the share `hit` selects.
+template <class In, class Hit>
+std::optional<double> share(const std::map<std::pair<int, int>, long>& n, In in, Hit hit) {
+  long all = 0, hits = 0;
   for (const auto& [k, c] : n)
-    if (k.second == est) {
+    if (in(k.first, k.second)) {
       all += c;
-      if (k.first == gt) hit += c;
+      if (hit(k.first, k.second)) hits += c;
     }
   if (all == 0) return std::nullopt;
-  return static_cast<double>(hit) / all;
+  return static_cast<double>(hits) / all;
+}
+
+}  // namespace
+
+std::optional<double> FeatureLabelCounts::precision(int gt, int est) const {
+  return share(n, [&](int, int e) { return e == est; }, [&](int g, int) { return g == gt; });
 }
 
 std::optional<double> FeatureLabelCounts::recall(int gt, int est) const {
-  long all = 0, hit = 0;
-  for (const auto& [k, c] : n)
-    if (k.first == gt) {
-      all += c;
-      if (k.second == est) hit += c;
-    }
-  if (all == 0) return std::nullopt;
-  return static_cast<double>(hit) / all;
+  return share(n, [&](int g, int) { return g == gt; }, [&](int, int e) { return e == est; });
 }
 
 std::optional<double> FeatureLabelCounts::staticAsObject() const {
-  long all = 0, obj = 0;
-  for (const auto& [k, c] : n)
-    if (k.first == 0) {
-      all += c;
-      if (k.second > 0) obj += c;
-    }
-  if (all == 0) return std::nullopt;
-  return static_cast<double>(obj) / all;
+  return share(n, [](int g, int) { return g == 0; }, [](int, int e) { return e > 0; });
 }
 
 }  // namespace dymslam
