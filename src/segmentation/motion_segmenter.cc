@@ -176,8 +176,10 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
   }
   res.drifting = drifting;
   if (frame.state != TrackingState::kInit)
-    for (int L : {params_.long_baseline_frames, params_.mid_baseline_frames})
-      if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), &res);
+    for (int pass = 0; pass < 2; ++pass) {
+      const int L = pass == 0 ? params_.long_baseline_frames : params_.mid_baseline_frames;
+      if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), pass == 1, &res);
+    }
   history_.push_back(std::move(cur));
   const std::uint64_t keep = std::max<std::uint64_t>(
       K, static_cast<std::uint64_t>(std::max(params_.long_baseline_frames, params_.mid_baseline_frames)));
@@ -185,7 +187,7 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
   return res;
 }
 
-void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L,
+void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L, bool slow_only,
                                               SegmentationResult* res) const {
   const auto t0 = std::chrono::steady_clock::now();
   const PastFrame* old = nullptr;
@@ -214,9 +216,24 @@ void MotionSegmenter::addLongBaselineClusters(const TrackedFrame& frame, const S
   p.long_baseline_frames = 0;
   p.mid_baseline_frames = 0;
   MotionSegmenter second(p);
-  const SegmentationResult r2 = second.segment(f2, rig, frame.T_world_camera.inverse() * old->T_world_camera, nullptr);
+  const SE3 ego = frame.T_world_camera.inverse() * old->T_world_camera;
+  const SegmentationResult r2 = second.segment(f2, rig, ego, nullptr);
   for (const MotionCluster& c : r2.clusters) {
     if (c.label == 0) continue;
+    if (slow_only) {
+      // A motion the frame-to-frame pass could have told from the ego-motion (apart by more
+      // than its inlier threshold per frame) is not a slow object's: that pass left its
+      // features out for a reason (no match in the frame before, or outliers of its motions).
+      std::vector<double> apart;
+      for (int i : c.features) {
+        Eigen::Vector3d a, b;
+        if (projectStereoUvr(rig, c.T_cur_prev * f2.features[i].p_prev, &a) && projectStereoUvr(rig, ego * f2.features[i].p_prev, &b))
+          apart.push_back((a - b).head<2>().norm() / static_cast<double>(L));
+      }
+      if (apart.empty()) continue;
+      std::nth_element(apart.begin(), apart.begin() + apart.size() / 2, apart.end());
+      if (apart[apart.size() / 2] >= params_.inlier_threshold_px) continue;
+    }
     MotionCluster m = c;
     m.label = static_cast<int>(res->clusters.size());
     m.baseline_frames = static_cast<int>(L);

@@ -306,6 +306,42 @@ TEST(MotionSegmenter, LongBaselinePassFindsASlowObject) {
   }
 }
 
+// The mid pass (3 frames back) is for slow objects: a motion the frame-to-frame pass could
+// have told from the static world (> its inlier threshold per frame) is not taken from it.
+TEST(MotionSegmenter, MidPassTakesSlowObjectsOnly) {
+  test::SyntheticSequence seq(23, 0.3);
+  seq.addStatic(400);
+  seq.addObject(slowObject(seq));
+  test::SynthObject fast = test::drivingBox(seq.rng(), 2, 60);  // about 7 px per frame
+  fast.T_wo0 = test::makePose(0, Eigen::Vector3d(-1.0, 0.2, 5));
+  seq.addObject(fast);
+  SegmentationParams p;
+  p.long_baseline_frames = 0;
+  p.mid_baseline_frames = 3;
+  MotionSegmenter seg(p);
+  int slow_found = 0, fast_found = 0;
+  for (int f = 0; f < 20; ++f) {
+    test::SynthFrame sf = seq.frame(f);
+    // the fast object's features have no match in the frame before (so the frame-to-frame
+    // pass cannot see them), only their tracks
+    for (std::size_t i = 0; i < sf.frame.features.size(); ++i)
+      if (sf.gt_label[i] == 2) sf.frame.features[i].has_prev = sf.frame.features[i].prev_has_depth = false;
+    const SegmentationResult r = seg.segment(sf.frame, test::devRig());
+    bool slow = false, quick = false;
+    for (const MotionCluster& c : r.clusters) {
+      if (c.label == 0) continue;
+      int on_slow = 0, on_fast = 0;
+      for (int i : c.features) (sf.gt_label[i] == 1 ? on_slow : on_fast) += sf.gt_label[i] > 0;
+      slow = slow || on_slow > on_fast;
+      quick = quick || on_fast > on_slow;
+    }
+    slow_found += slow;
+    fast_found += quick;
+  }
+  EXPECT_GE(slow_found, 12) << "of the 17 frames with a 3-frame baseline";
+  EXPECT_EQ(fast_found, 0);
+}
+
 TEST(ObjectTracker, ObjectIsKeptByItsStoredPointsWhenClustersStop) {
   test::SyntheticSequence seq(5, 0.3);
   seq.with_descriptors = true;

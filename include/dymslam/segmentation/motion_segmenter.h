@@ -66,8 +66,9 @@ class MotionSegmenter {
   std::vector<char> updateDrift(const TrackedFrame& frame, const StereoRig& rig);
   void reset();
   // A long-baseline pass on `res`, correspondences L frames back (see
-  // SegmentationParams::long_baseline_frames, mid_baseline_frames).
-  void addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L,
+  // SegmentationParams::long_baseline_frames, mid_baseline_frames); slow_only: only motions
+  // apart from the ego-motion by less than the inlier threshold per frame are taken.
+  void addLongBaselineClusters(const TrackedFrame& frame, const StereoRig& rig, std::uint64_t L, bool slow_only,
                                SegmentationResult* res) const;
   const SegmentationParams& params() const { return params_; }
 

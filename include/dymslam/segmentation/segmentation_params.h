@@ -30,7 +30,8 @@ struct SegmentationParams {
   int long_baseline_frames = 6;
   // Then the features still static (or out) are segmented again with correspondences this
   // many frames back (0: off): the tracks of a turning object are short, and few reach
-  // long_baseline_frames back.
+  // long_baseline_frames back. Only slow motions are taken from it (apart from the ego-motion
+  // by less than inlier_threshold_px per frame).
   int mid_baseline_frames = 0;
   double long_inlier_threshold_px = 3.0;  // inlier threshold of that pass
   int drift_frames = 0;              // multi-frame drift test window (0: off; 15 finds slow objects)
