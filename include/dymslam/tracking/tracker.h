@@ -57,8 +57,9 @@ class Tracker {
   };
 
   void extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out);
-  // Boxes of the previous frame's features labelled with each object (at least 3), grown by
-  // focus_margin_px; for the right image, widened by the features' disparities.
+  // Boxes of the previous frame's features labelled with each object (at least 5; their 10th
+  // to 90th percentiles), grown by focus_margin_px; for the right image, widened by the
+  // features' disparities.
   void focusBoxes(std::vector<cv::Rect>* left, std::vector<cv::Rect>* right) const;
   void associateTemporal(const SE3& T_cur_prev_pred, double radius, TrackedFrame* out);
   bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
