@@ -1,6 +1,5 @@
 #include "dymslam/eval/feature_label_metrics.h"
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>

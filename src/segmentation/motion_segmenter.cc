@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "dymslam/segmentation/rigid_motion.h"
 
@@ -176,10 +177,8 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
   }
   res.drifting = drifting;
   if (frame.state != TrackingState::kInit)
-    for (int pass = 0; pass < 2; ++pass) {
-      const int L = pass == 0 ? params_.long_baseline_frames : params_.mid_baseline_frames;
-      if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), pass == 1, &res);
-    }
+    for (const auto [L, slow_only] : {std::pair{params_.long_baseline_frames, false}, std::pair{params_.mid_baseline_frames, true}})
+      if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), slow_only, &res);
   history_.push_back(std::move(cur));
   const std::uint64_t keep = std::max<std::uint64_t>(
       K, static_cast<std::uint64_t>(std::max(params_.long_baseline_frames, params_.mid_baseline_frames)));

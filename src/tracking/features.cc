@@ -83,19 +83,20 @@ void FeatureExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>* k
     kp.size = 31;
     keypoints->push_back(kp);
   };
-  std::vector<cv::KeyPoint> left_over;  // corners a grid cell's quota left out
+  const bool focusing = params_.focus_cell_px > 0 && !focus.empty();
+  std::vector<cv::KeyPoint> left_over;  // corners a grid cell's quota left out (kept when focusing)
   for (int cy = 0; cy < gr; ++cy) {
     for (int cx = 0; cx < gc; ++cx) {
       auto& cell = cells[cy * gc + cx];
       if (static_cast<int>(cell.size()) > per_cell) {
         std::partial_sort(cell.begin(), cell.begin() + per_cell, cell.end(), strongerFirst);
-        if (!focus.empty()) left_over.insert(left_over.end(), cell.begin() + per_cell, cell.end());
+        if (focusing) left_over.insert(left_over.end(), cell.begin() + per_cell, cell.end());
         cell.resize(per_cell);
       }
       for (auto& kp : cell) take(kp);
     }
   }
-  if (params_.focus_cell_px > 0 && !focus.empty()) addFocusCorners(focus, params_.focus_cell_px, std::move(left_over), take);
+  if (focusing) addFocusCorners(focus, params_.focus_cell_px, std::move(left_over), take);
   std::sort(keypoints->begin(), keypoints->end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
     if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
     return a.pt.x < b.pt.x;
