@@ -5,4 +5,4 @@ add_library(dymslam_tracking
   tracker.cc
   tracker_params.cc
 )
-target_link_libraries(dymslam_tracking PUBLIC dymslam_core opencv_features2d opencv_calib3d opencv_imgproc Eigen3::Eigen)
+target_link_libraries(dymslam_tracking PUBLIC dymslam_core opencv_features2d opencv_calib3d opencv_imgproc opencv_video Eigen3::Eigen)

@@ -136,6 +136,9 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
   for (int i = 0; i < static_cast<int>(kps_left.size()); ++i) {
     const cv::KeyPoint& kl = kps_left[i];
     const int row = static_cast<int>(std::lround(kl.pt.y));
+    // The patches are centred on the pixel (ul, row); the disparity found there is applied
+    // at the keypoint's own (sub-pixel) position.
+    const int ul = static_cast<int>(std::lround(kl.pt.x));
     if (row < 0 || row >= rows) continue;
     const std::uint8_t* dl = desc_left.ptr<std::uint8_t>(i);
     int best = INT_MAX, second = INT_MAX, best_j = -1;
@@ -158,12 +161,13 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
         (params.stereo_ratio > 0 && second != INT_MAX && best > params.stereo_ratio * second)) {
       // no descriptor match: direct search along the row
       if (params.stereo_search_uniqueness > 0 &&
-          searchDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+          searchDisparitySad(left_gray, right_gray, ul, row,
                              static_cast<int>(std::floor(d_min)), static_cast<int>(std::ceil(d_max)),
                              std::min(3, params.stereo_sad_half_window), params.stereo_search_uniqueness, &ur) &&
           // the cheap 7x7 search, then the sub-pixel refinement with the full window
-          refineDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+          refineDisparitySad(left_gray, right_gray, ul, row,
                              static_cast<int>(std::lround(ur)), params.stereo_sad_half_window, 2, &ur)) {
+        ur += kl.pt.x - static_cast<float>(ul);
         const double disp = kl.pt.x - ur;
         if (disp >= d_min && disp <= d_max && disp > 0) {
           u_right[i] = ur;
@@ -172,10 +176,11 @@ std::vector<float> matchStereo(const cv::Mat& left_gray, const cv::Mat& right_gr
       }
       continue;
     }
-    if (!refineDisparitySad(left_gray, right_gray, static_cast<int>(std::lround(kl.pt.x)), row,
+    if (!refineDisparitySad(left_gray, right_gray, ul, row,
                             static_cast<int>(std::lround(kps_right[best_j].pt.x)), params.stereo_sad_half_window,
                             params.stereo_sad_search, &ur))
       continue;
+    ur += kl.pt.x - static_cast<float>(ul);
     const double disp = kl.pt.x - ur;
     if (disp < d_min || disp > d_max || disp <= 0) continue;
     u_right[i] = ur;

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "dymslam/tracking/features.h"
 #include "dymslam/tracking/pose_solver.h"
@@ -215,6 +216,40 @@ void Tracker::associateTemporal(const SE3& T_cur_prev, double radius, TrackedFra
   }
 }
 
+void Tracker::refineTracksKlt(TrackedFrame* out) const {
+  const int w = params_.temporal_klt_half_window;
+  if (w <= 0 || !has_prev_ || prev_.left_gray.empty() || out->left_gray.size() != prev_.left_gray.size()) return;
+  std::vector<cv::Point2f> from, to;
+  std::vector<int> idx;
+  for (int i = 0; i < static_cast<int>(out->features.size()); ++i) {
+    const Feature& f = out->features[i];
+    if (!f.has_prev) continue;
+    from.push_back(f.uv_prev);
+    to.push_back(f.kp.pt);
+    idx.push_back(i);
+  }
+  if (idx.empty()) return;
+  std::vector<unsigned char> ok;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(prev_.left_gray, out->left_gray, from, to, ok, err, cv::Size(2 * w + 1, 2 * w + 1), 0,
+                           cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 10, 0.01),
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    Feature& f = out->features[idx[k]];
+    const cv::Point2f p = to[k];
+    if (!ok[k] || !std::isfinite(p.x) || !std::isfinite(p.y) || p.x < 0 || p.y < 0 || p.x > rig_.width - 1 ||
+        p.y > rig_.height - 1 || std::hypot(p.x - f.kp.pt.x, p.y - f.kp.pt.y) > params_.temporal_klt_max_shift_px)
+      continue;
+    const float dx = p.x - f.kp.pt.x;
+    f.kp.pt = p;
+    if (f.u_right >= 0) {  // the disparity stays: the right point moves with the left one
+      f.u_right += dx;
+      const double z = f.depth;
+      f.p_cur << (p.x - rig_.cx) * z / rig_.fx, (p.y - rig_.cy) * z / rig_.fy, z;
+    }
+  }
+}
+
 bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw) {
   std::vector<PoseObservation> obs;
   std::vector<int> feat_of_obs;
@@ -382,6 +417,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
   {
     ScopedTimer t(profiler_, "track.temporal");
     associateTemporal(velocity_, params_.temporal_radius, &out);
+    refineTracksKlt(&out);
   }
   ScopedTimer t(profiler_, "track.pose");
   SE3 T_cw = T_cw_pred;

@@ -28,6 +28,8 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readDouble("min_depth", &min_depth);
   r.readDouble("max_depth", &max_depth);
   r.readDouble("temporal_radius", &temporal_radius);
+  r.readInt("temporal_klt_half_window", &temporal_klt_half_window);
+  r.readDouble("temporal_klt_max_shift_px", &temporal_klt_max_shift_px);
   r.readInt("temporal_max_hamming", &temporal_max_hamming);
   r.readDouble("temporal_ratio", &temporal_ratio);
   r.readDouble("far_depth", &far_depth);
@@ -77,6 +79,8 @@ Status TrackerParams::check() const {
   need(stereo_sad_search >= 1 && stereo_sad_search <= 30, "Tracker.stereo_sad_search must be in [1, 30]");
   need(finite(min_depth) && min_depth > 0, "Tracker.min_depth must be > 0");
   need(finite(max_depth) && max_depth > min_depth, "Tracker.max_depth must be > min_depth");
+  need(temporal_klt_half_window >= 0 && temporal_klt_half_window <= 15, "Tracker.temporal_klt_half_window must be in [0, 15]");
+  need(temporal_klt_max_shift_px > 0 && temporal_klt_max_shift_px <= 3, "Tracker.temporal_klt_max_shift_px must be in (0, 3]");
   need(finite(temporal_radius) && temporal_radius > 0 && temporal_radius <= 500, "Tracker.temporal_radius must be in (0, 500]");
   need(temporal_max_hamming >= 0 && temporal_max_hamming <= 256, "Tracker.temporal_max_hamming must be in [0, 256]");
   need(finite(temporal_ratio) && temporal_ratio >= 0 && temporal_ratio <= 1, "Tracker.temporal_ratio must be in [0, 1]");

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dymslam/tracking/features.h"
+#include "dymslam/tracking/tracker.h"
 #include "common/dev_rig.h"
 
 namespace dymslam {
@@ -155,6 +156,64 @@ TEST(Features, FocusBoxGetsOneMoreCornerPerCell) {
   std::vector<cv::KeyPoint> k;
   FeatureExtractor(off).extract(img, &k, &d1, {box});
   EXPECT_EQ(k.size(), base.size());
+}
+
+// The tracker on a textured plane at disparity 9 whose image moves 0.35 px left per frame:
+// each track's image motion (current - previous position), per frame.
+std::vector<double> trackMotions(const TrackerParams& p) {
+  const StereoRig r = rig();
+  Tracker tracker(r, p);
+  std::vector<double> du;
+  for (int k = 0; k < 4; ++k) {
+    StereoFrame f;
+    f.index = k;
+    f.timestamp = k / 15.0;
+    cv::cvtColor(texture(0.35 * k, r.width, r.height), f.left, cv::COLOR_GRAY2BGR);
+    cv::cvtColor(texture(0.35 * k + 9.0, r.width, r.height), f.right, cv::COLOR_GRAY2BGR);
+    const TrackedFrame t = tracker.track(f);
+    if (k == 0) continue;
+    for (const Feature& ft : t.features)
+      if (ft.has_prev) du.push_back(ft.kp.pt.x - ft.uv_prev.x);
+  }
+  return du;
+}
+
+double medianAbsError(std::vector<double> v, double truth) {
+  for (double& x : v) x = std::abs(x - truth);
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Tracker, TracksFollowSubpixelMotionWithKlt) {
+  TrackerParams off, on;
+  on.temporal_klt_half_window = 4;
+  const std::vector<double> d_off = trackMotions(off), d_on = trackMotions(on);
+  ASSERT_GT(d_off.size(), 500u);
+  ASSERT_GT(d_on.size(), 500u);
+  // detected corners move by whole pixels (0 or -1); aligned tracks by the true -0.35
+  EXPECT_GT(medianAbsError(d_off, -0.35), 0.3);
+  EXPECT_LT(medianAbsError(d_on, -0.35), 0.05);
+}
+
+TEST(StereoMatcher, SubpixelKeypointKeepsItsDisparity) {
+  // The patches are compared on the pixel grid; a keypoint off the grid (sub-pixel corner)
+  // must get the disparity of its pixel, not one biased by its offset.
+  const StereoRig r = rig();
+  TrackerParams p;
+  const double d = 9.3;
+  const cv::Mat left = texture(0, r.width, r.height), right = texture(d, r.width, r.height);
+  PairMatch m;
+  FeatureExtractor fe(p);
+  fe.extract(left, &m.kl, &m.dl);
+  fe.extract(right, &m.kr, &m.dr);
+  for (std::size_t i = 0; i < m.kl.size(); ++i) m.kl[i].pt.x += i % 2 ? 0.3f : -0.3f;
+  m.ur = matchStereo(left, right, m.kl, m.dl, m.kr, m.dr, r, p);
+  std::vector<double> err;
+  for (std::size_t i = 0; i < m.kl.size(); ++i)
+    if (m.ur[i] >= 0) err.push_back(std::abs((m.kl[i].pt.x - m.ur[i]) - d));
+  ASSERT_GT(err.size(), 0.5 * m.kl.size());
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 0.1);
 }
 
 }  // namespace

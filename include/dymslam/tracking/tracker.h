@@ -62,6 +62,7 @@ class Tracker {
   // features' disparities.
   void focusBoxes(std::vector<cv::Rect>* left, std::vector<cv::Rect>* right) const;
   void associateTemporal(const SE3& T_cur_prev_pred, double radius, TrackedFrame* out);
+  void refineTracksKlt(TrackedFrame* out) const;
   bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
   int searchLocalMap(const SE3& T_cw, TrackedFrame* out);
   void updateMap(const SE3& T_cw, bool pose_ok, bool keyframe, TrackedFrame* out);

@@ -38,6 +38,11 @@ struct TrackerParams {
 
   // --- temporal association with the previous frame ---
   double temporal_radius = 16.0;     // search radius around the predicted position (px)
+  // A matched feature is moved to where the previous frame's patch aligns (Lucas-Kanade in a
+  // (2w+1)^2 window, w = temporal_klt_half_window; 0: off), when that is within
+  // temporal_klt_max_shift_px of the detected corner: tracks follow sub-pixel motion.
+  int temporal_klt_half_window = 0;
+  double temporal_klt_max_shift_px = 1.0;
   int temporal_max_hamming = 60;
   double temporal_ratio = 0.85;      // best / second best (0 disables)
   double far_depth = 20.0;           // depth assumed for predicting features without depth
