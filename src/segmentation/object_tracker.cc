@@ -282,6 +282,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       continue;
     }
     obj.initialised = true;
+    ++obj.frames_seen;
     feats = std::move(kept);
     if (consecutive && params_.grow_radius_px > 0) growFeatures(frame, rig, obj, claimed, out.feature_labels, &feats);
     {
@@ -450,6 +451,7 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   if (o->first_sight) {
     obj->T_wo_first = o->earlier.empty() ? o->T_world_object : o->earlier.front().second;
     obj->first_index = o->earlier.empty() ? frame.index : o->earlier.front().first;
+    obj->first_seen = frame.index;
   }
   // How far its points moved since the first pose: median over its features of this frame.
   const SE3 back = obj->T_wo_first * o->T_world_object.inverse();  // world now -> world at the first pose
@@ -467,10 +469,13 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   }
   // a pose of its own in too few frames yet (a real object's is found back in the frames before)
   if (frame.index + 1 < obj->first_index + static_cast<std::uint64_t>(params_.report_min_frames)) moved = false;
+  // a cluster that is gone again at once (a burst of bad matches) is not an object either
+  if (obj->frames_seen < params_.report_min_seen_frames) moved = false;
   for (const auto& e : o->earlier) obj->held.push_back(e);
   if (!moved) {
     obj->held.emplace_back(frame.index, o->T_world_object);
-    if (frame.index >= obj->first_index + static_cast<std::uint64_t>(params_.report_max_held_frames)) {
+    // (counted from its first sight: the back-filled poses before it are not time it was held)
+    if (frame.index >= obj->first_seen + static_cast<std::uint64_t>(params_.report_max_held_frames)) {
       obj->static_region = true;  // it went nowhere for that long: never an object
       obj->held.clear();
     }

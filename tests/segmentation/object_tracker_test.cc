@@ -95,6 +95,7 @@ TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   for (const auto& o : {a, b, c}) seq.addObject(o);
   SegmentationParams sp = synthParams();
   sp.report_min_frames = 1;  // the frames counted below start at the confirmation
+  sp.report_min_seen_frames = 1;
   const SeqRun run = runSequence(seq, {a, b, c}, 30, sp);
 
   EXPECT_TRUE(run.static_called_object.empty()) << "static part called an object in " << run.static_called_object.size()
@@ -192,6 +193,7 @@ TEST(ObjectTracker, EarlierPosesReachBackBeyondTheLifeOfTheTracks) {
     seq.addObject(a);
     SegmentationParams sp = synthParams();
     sp.confirm_frames = 10;  // confirmed late
+    sp.report_min_seen_frames = 1;  // reported at the confirmation: its back-fill is the whole history
     sp.backfill_grow_radius_px = radius;
     MotionSegmenter seg(sp);
     ObjectTracker tracker(sp);
@@ -351,6 +353,94 @@ TEST(ObjectTracker, ObjectIsReportedOnceItsPosesSpanEnoughFrames) {
   EXPECT_GT(f8, f1);
 }
 
+// A moving box whose motion clusters show up in two frames only (8 and 9, a burst; the
+// segmenter's other clusters of it are dropped) and which is gone from frame 10: it is
+// confirmed, its poses are found back to frame 0, but it is never seen a third time, so it is
+// not reported (report_min_seen_frames 3). Seen from then on, it is, with every pose before.
+TEST(ObjectTracker, ObjectSeenInTooFewFramesIsNotReported) {
+  auto run = [](int last_frame, int min_seen) {
+    test::SyntheticSequence seq(53, 0.3);
+    seq.addStatic(500);
+    test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
+    a.last_frame = last_frame;
+    seq.addObject(a);
+    SegmentationParams sp = synthParams();
+    sp.report_min_seen_frames = min_seen;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::optional<std::pair<int, ObjectObservation>> first;
+    for (int f = 0; f < 16; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      if (f < 8)  // before the burst, the box's clusters are not found
+        for (MotionCluster& c : s.clusters)
+          if (c.label > 0) c.features.clear();
+      for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
+        if (!first) first = std::make_pair(f, o);
+    }
+    return first;
+  };
+  EXPECT_FALSE(run(9, 3).has_value()) << "a burst of two sightings was reported";
+  const auto old_rule = run(9, 1);
+  ASSERT_TRUE(old_rule.has_value()) << "without the rule the burst is an object (the test means nothing otherwise)";
+  const auto seen = run(1 << 30, 3);
+  ASSERT_TRUE(seen.has_value());
+  EXPECT_GT(seen->first, old_rule->first) << "reported once seen in 3 frames";
+  ASSERT_FALSE(seen->second.earlier.empty());
+  EXPECT_EQ(seen->second.earlier.back().first + 1, static_cast<std::uint64_t>(seen->first)) << "with the poses held back";
+  EXPECT_LE(seen->second.earlier.front().first, 4u) << "and those found back before the confirmation";
+}
+
+// A slow box (3 mm per frame) whose motion is found from frame 20 on (clusters given here:
+// frame-to-frame it is within the noise), with its poses found back to frame ~0. At its first
+// sight it has moved less than report_min_motion_m from its first (back-filled) pose; it is
+// reported once it has, a few frames later. The frames it may be held count from its first
+// sight (counted from the back-filled first pose, it was a static region at once).
+TEST(ObjectTracker, SlowObjectFoundLateIsHeldFromItsFirstSight) {
+  test::SyntheticSequence seq(54, 0.3);
+  seq.addStatic(500);
+  test::SynthObject a;
+  a.id = 1;
+  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.7);
+  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
+  a.velocity = Eigen::Vector3d(0.003, 0, 0);
+  seq.addObject(a);
+  const SegmentationParams sp = synthParams();
+  ASSERT_LT(20 * 0.003, sp.report_min_motion_m + 0.015);
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  int first = -1;
+  std::uint64_t earliest = 1000;
+  for (int f = 0; f < 40 && first < 0; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    SegmentationResult s = seg.segment(sf.frame, rig);
+    for (MotionCluster& c : s.clusters)
+      c.features.erase(std::remove_if(c.features.begin(), c.features.end(), [&](int i) { return sf.gt_label[i] == 1; }),
+                       c.features.end());
+    if (f >= 20) {
+      MotionCluster c;
+      c.label = static_cast<int>(s.clusters.size());
+      c.T_cur_prev = seq.camera(f).inverse() * a.pose(f) * a.pose(f - 1).inverse() * seq.camera(f - 1);
+      for (std::size_t i = 0; i < sf.gt_label.size(); ++i)
+        if (sf.gt_label[i] == 1 && sf.frame.features[i].hasDepth()) {
+          c.features.push_back(static_cast<int>(i));
+          s.labels[i] = c.label;
+        }
+      s.clusters.push_back(c);
+    }
+    for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
+      if (o.first_sight) {
+        first = f;
+        if (!o.earlier.empty()) earliest = o.earlier.front().first;
+      }
+  }
+  ASSERT_GE(first, 0) << "the slow object was never reported";
+  EXPECT_GT(first, 21) << "reported before it moved far enough";
+  EXPECT_LE(earliest, 5u) << "without its poses from before its first sight";
+}
+
 // A new object whose motion is missed in one frame (a slow object's motion is found in
 // some frames only) is confirmed by its next sighting when the candidate may wait
 // (confirm_window_frames 3), one frame later when sightings must be consecutive.
@@ -362,6 +452,7 @@ TEST(ObjectTracker, CandidateWaitsForTheNextSighting) {
     sp.confirm_window_frames = window;
     sp.report_min_motion_m = 0;  // report on confirmation
     sp.report_min_frames = 1;
+    sp.report_min_seen_frames = 1;
     MotionSegmenter seg(sp);
     ObjectTracker tracker(sp);
     const StereoRig rig = test::devRig();

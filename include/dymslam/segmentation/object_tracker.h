@@ -87,6 +87,8 @@ class ObjectTracker {
     SE3 T_wo_first = SE3::Identity();                     // its first pose
     std::deque<std::pair<std::uint64_t, SE3>> held;       // its poses not reported yet (oldest first)
     std::uint64_t first_index = 0;                        // the frame of its first pose
+    int frames_seen = 0;                                  // frames with a pose of its own (not back-filled)
+    std::uint64_t first_seen = 0;                         // the frame it was first seen in
     bool static_region = false;                           // it did not move in time: never reported
     std::optional<std::uint64_t> last_output;             // the last frame it is in the output for
   };

@@ -61,6 +61,7 @@ struct SegmentationParams {
   double report_min_motion_m = 0.05;
   int report_max_held_frames = 15;
   int report_min_frames = 5;  // ... and once its poses span this many frames (back-filled ones included)
+  int report_min_seen_frames = 3;  // ... and it has a pose of its own (not back-filled) in this many frames
   // An object about to be reported that moves with one already reported (its points, over
   // up to duplicate_window_frames, within duplicate_max_px of where that object's motion
   // takes them) and lies within duplicate_radius_m of it is a part of it: it joins it (0: off).
