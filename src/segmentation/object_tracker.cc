@@ -142,10 +142,14 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       const double score = d_ratio * d_ratio + v_ratio * v_ratio;
       if (d_ratio >= 1.0 || v_ratio > 1.0 || score > 1.0 || score >= best_score) continue;
       // Lost for longer than persistence bridges: nearness alone could hand the id to another
-      // object moving nearby; enough of the cluster's descriptors must be found in its points.
+      // object moving nearby; enough of the cluster's descriptors must be found in its points
+      // (fewer where it is both near the prediction and moving as the object did: it shows
+      // another side after an occlusion).
       if (gap > params_.persist_max_gap && params_.reacquire_min_descriptor_share > 0) {
         const double share = descriptorShare(objects_[k].points, frame, mc.features, 50, 0.9);
-        if (share >= 0 && share < params_.reacquire_min_descriptor_share) continue;
+        const double need = score <= params_.reacquire_close_score ? params_.reacquire_close_descriptor_share
+                                                                   : params_.reacquire_min_descriptor_share;
+        if (share >= 0 && share < need) continue;
       }
       best_score = score;
       found = k;

@@ -90,6 +90,8 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("duplicate_window_frames", &duplicate_window_frames);
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
   r.readDouble("reacquire_min_descriptor_share", &reacquire_min_descriptor_share);
+  r.readDouble("reacquire_close_score", &reacquire_close_score);
+  r.readDouble("reacquire_close_descriptor_share", &reacquire_close_descriptor_share);
   r.readDouble("object_huber_px", &object_huber_px);
   if (!r.errors().empty()) return Error{joinMessages("bad segmentation settings: ", r.errors())};
   return check();
@@ -168,6 +170,11 @@ Status SegmentationParams::check() const {
   need(duplicate_window_frames >= 3 && duplicate_window_frames <= 16, "Segmentation.duplicate_window_frames must be in [3, 16]");
   need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,
        "Segmentation.reacquire_min_descriptor_share must be in [0, 1]");
+  need(fin(reacquire_close_score) && reacquire_close_score >= 0 && reacquire_close_score <= 1,
+       "Segmentation.reacquire_close_score must be in [0, 1]");
+  need(fin(reacquire_close_descriptor_share) && reacquire_close_descriptor_share >= 0 &&
+           reacquire_close_descriptor_share <= reacquire_min_descriptor_share,
+       "Segmentation.reacquire_close_descriptor_share must be in [0, reacquire_min_descriptor_share]");
   need(fin(reacquire_growth_m) && reacquire_growth_m >= 0, "Segmentation.reacquire_growth_m must be >= 0");
   need(fin(object_huber_px) && object_huber_px > 0, "Segmentation.object_huber_px must be > 0");
   if (!e.empty()) return Error{joinMessages("bad segmentation settings: ", e)};

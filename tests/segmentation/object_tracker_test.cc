@@ -353,6 +353,36 @@ TEST(ObjectTracker, ObjectIsReportedOnceItsPosesSpanEnoughFrames) {
   EXPECT_GT(f8, f1);
 }
 
+// An object hidden for 8 frames (longer than persistence bridges) that comes back showing
+// another side (85 % of its points new: few descriptors match) where its constant velocity puts
+// it: it keeps its id, since it is both near its prediction and moving as it did. Demanding the
+// usual descriptor share there, it gets a new id.
+TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
+  auto ids = [](double close_share) {
+    test::SyntheticSequence seq(12, 0.3);
+    seq.with_descriptors = true;
+    seq.addStatic(500);
+    test::SynthObject b;
+    b.id = 1;
+    b.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.6);
+    b.T_wo0 = test::makePose(0.3, Eigen::Vector3d(0.8, 0.2, 6));
+    b.velocity = Eigen::Vector3d(0.1, 0, 0.05);
+    b.hidden_from = 10;
+    b.hidden_to = 17;
+    b.renewed_after_hidden = 0.85;
+    seq.addObject(b);
+    SegmentationParams sp = synthParams();
+    sp.reacquire_close_descriptor_share = close_share;
+    const SeqRun run = runSequence(seq, {b}, 28, sp);
+    std::set<int> out;
+    if (run.votes.count(1))
+      for (const auto& [id, n] : run.votes.at(1)) out.insert(id);
+    return out;
+  };
+  EXPECT_EQ(ids(0.1).size(), 1u) << "the object came back under a new id";
+  EXPECT_EQ(ids(0.2).size(), 2u) << "with the usual descriptor share it is not recognised (the test means nothing otherwise)";
+}
+
 // A moving box whose motion clusters show up in two frames only (8 and 9, a burst; the
 // segmenter's other clusters of it are dropped) and which is gone from frame 10: it is
 // confirmed, its poses are found back to frame 0, but it is never seen a third time, so it is

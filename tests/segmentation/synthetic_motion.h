@@ -33,6 +33,8 @@ struct SynthObject {
   double yaw_rate = 0;                   // rad per frame about the object's y axis
   int first_frame = 0, last_frame = 1 << 30;
   int hidden_from = -1, hidden_to = -1;  // occluded frames [from, to]
+  double renewed_after_hidden = 0;       // share of its points that are other physical points after the
+                                         // occlusion (it shows another side: other descriptors)
   double jitter_m = 0;                   // shifted along world x by +jitter / -jitter in alternate frames
   int track_life = 0;                    // > 0: each point's track ends after this many frames and a new one starts
   SE3 pose(int f) const {
@@ -101,7 +103,10 @@ class SyntheticSequence {
     for (const SynthObject& o : objects_) {
       if (!o.visible(f)) continue;
       const SE3 T = o.pose(f);
-      for (std::size_t i = 0; i < o.points.size(); ++i) measure(key(o, i, f), T * o.points[i], o.id, 1000000L * o.id + static_cast<long>(i));
+      for (std::size_t i = 0; i < o.points.size(); ++i) {
+        const bool renewed = o.hidden_to >= 0 && f > o.hidden_to && static_cast<double>(i % 20) < 20 * o.renewed_after_hidden;
+        measure(key(o, i, f), T * o.points[i], o.id, 1000000L * o.id + static_cast<long>(i) + (renewed ? 500000L : 0L));
+      }
     }
     for (const auto& [k, m] : cur) {
       Feature ft;

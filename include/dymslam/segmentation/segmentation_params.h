@@ -73,6 +73,10 @@ struct SegmentationParams {
   double reacquire_growth_m = 0.05; // plus this much per frame since it was last seen
   double reacquire_min_descriptor_share = 0.2;  // after a long loss, this share of the cluster's
                                                 // descriptors must match the object's points (0: off)
+  // ... or this share, for a cluster whose distance and velocity score (see object_tracker.cc)
+  // is at most reacquire_close_score: where a lost object is predicted, moving as it did
+  double reacquire_close_score = 0.3;
+  double reacquire_close_descriptor_share = 0.1;
   int relocalise_min_inliers = 5;   // descriptor 3D-3D RANSAC after a gap: inliers needed (the cluster
                                     // was already re-identified; nearby features are matched too)
   double object_huber_px = 2.0;     // object pose refinement kernel
