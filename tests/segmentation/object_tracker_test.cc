@@ -32,6 +32,17 @@ test::SynthObject addStaticAndBox(test::SyntheticSequence* seq, int first_frame 
   return a;
 }
 
+// A box of n points (size m) at `at` (yaw in rad), moving by `velocity` per frame.
+test::SynthObject movingBox(std::mt19937& rng, int id, int n, double size, const Eigen::Vector3d& at,
+                            const Eigen::Vector3d& velocity, double yaw = 0) {
+  test::SynthObject o;
+  o.id = id;
+  o.points = test::SyntheticSequence::boxPoints(rng, n, size);
+  o.T_wo0 = test::makePose(yaw, at);
+  o.velocity = velocity;
+  return o;
+}
+
 struct SeqRun {
   std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
   std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
@@ -362,11 +373,7 @@ TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
     test::SyntheticSequence seq(12, 0.3);
     seq.with_descriptors = true;
     seq.addStatic(500);
-    test::SynthObject b;
-    b.id = 1;
-    b.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.6);
-    b.T_wo0 = test::makePose(0.3, Eigen::Vector3d(0.8, 0.2, 6));
-    b.velocity = Eigen::Vector3d(0.1, 0, 0.05);
+    test::SynthObject b = movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(0.8, 0.2, 6), Eigen::Vector3d(0.1, 0, 0.05), 0.3);
     b.hidden_from = 10;
     b.hidden_to = 17;
     b.renewed_after_hidden = 0.85;
@@ -430,11 +437,7 @@ TEST(ObjectTracker, ObjectSeenInTooFewFramesIsNotReported) {
 TEST(ObjectTracker, SlowObjectFoundLateIsHeldFromItsFirstSight) {
   test::SyntheticSequence seq(54, 0.3);
   seq.addStatic(500);
-  test::SynthObject a;
-  a.id = 1;
-  a.points = test::SyntheticSequence::boxPoints(seq.rng(), 80, 0.7);
-  a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, 0.3, 5));
-  a.velocity = Eigen::Vector3d(0.003, 0, 0);
+  const test::SynthObject a = movingBox(seq.rng(), 1, 80, 0.7, Eigen::Vector3d(0.5, 0.3, 5), Eigen::Vector3d(0.003, 0, 0));
   seq.addObject(a);
   const SegmentationParams sp = synthParams();
   ASSERT_LT(20 * 0.003, sp.report_min_motion_m + 0.015);
