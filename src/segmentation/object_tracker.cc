@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
+
 
 #include "dymslam/segmentation/object_ba.h"
 #include "dymslam/segmentation/object_matching.h"
@@ -358,7 +360,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());
     o.features = std::move(feats);
     const bool reported_before = obj.reported;
-    if (reportWhenMoved(&obj, frame, &o) && !reported_before) {
+    if (reportWhenMoved(&obj, frame, out.feature_labels, &o) && !reported_before) {
       const int into = duplicateOf(o, frame, rig, out);
       if (into > 0) {  // a part of `into`: its features and tracks join it, and it is gone
         for (ObjectObservation& a : out.objects)
@@ -449,7 +451,57 @@ void ObjectTracker::coast(const TrackedFrame& frame, ObjectFrameResult* out) {
   }
 }
 
-bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const {
+// Most of the object's features lie on the dominant plane of the static features around it
+// (see SegmentationParams::report_surface_share): a patch of a static surface.
+bool ObjectTracker::onStaticSurface(const TrackedFrame& frame, const std::vector<int>& labels,
+                                    const std::vector<int>& feats) const {
+  if (params_.report_surface_share <= 0) return false;
+  std::vector<Eigen::Vector3d> obj, around;
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
+    obj.push_back(f.p_cur);
+    u0 = std::min(u0, static_cast<double>(f.kp.pt.x));
+    u1 = std::max(u1, static_cast<double>(f.kp.pt.x));
+    v0 = std::min(v0, static_cast<double>(f.kp.pt.y));
+    v1 = std::max(v1, static_cast<double>(f.kp.pt.y));
+  }
+  if (obj.size() < 6) return false;
+  const double margin = 30, tol = 0.03;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const Feature& f = frame.features[i];
+    if (i >= labels.size() || labels[i] != 0 || !f.hasDepth() || !f.p_cur.allFinite()) continue;
+    if (f.kp.pt.x < u0 - margin || f.kp.pt.x > u1 + margin || f.kp.pt.y < v0 - margin || f.kp.pt.y > v1 + margin) continue;
+    around.push_back(f.p_cur);
+  }
+  if (around.size() < 10) return false;
+  // the dominant plane of the static features around it (RANSAC on 3 points)
+  std::mt19937 rng(params_.seed + static_cast<std::uint32_t>(frame.index));
+  std::uniform_int_distribution<std::size_t> pick(0, around.size() - 1);
+  std::size_t best = 0;
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ(), best_c = around[0];
+  for (int it = 0; it < 60; ++it) {
+    const Eigen::Vector3d& a = around[pick(rng)];
+    const Eigen::Vector3d n = (around[pick(rng)] - a).cross(around[pick(rng)] - a);
+    if (n.norm() < 1e-6) continue;
+    const Eigen::Vector3d nn = n.normalized();
+    std::size_t in = 0;
+    for (const auto& q : around) in += std::abs(nn.dot(q - a)) <= tol;
+    if (in > best) {
+      best = in;
+      best_n = nn;
+      best_c = a;
+    }
+  }
+  if (best < 10) return false;
+  std::size_t on = 0;
+  for (const auto& q : obj) on += std::abs(best_n.dot(q - best_c)) <= tol;
+  return static_cast<double>(on) >= params_.report_surface_share * static_cast<double>(obj.size());
+}
+
+bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& labels,
+                                    ObjectObservation* o) const {
   if (obj->reported) return true;
   if (obj->static_region) return false;
   if (o->first_sight) {
@@ -475,6 +527,14 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   if (frame.index + 1 < obj->first_index + static_cast<std::uint64_t>(params_.report_min_frames)) moved = false;
   // a cluster that is gone again at once (a burst of bad matches) is not an object either
   if (obj->frames_seen < params_.report_min_seen_frames) moved = false;
+  if (moved && onStaticSurface(frame, labels, o->features)) {
+    moved = false;
+    if (++obj->surface_frames >= 2) {  // twice: a patch of the surface, never an object
+      obj->static_region = true;
+      obj->held.clear();
+      return false;
+    }
+  }
   for (const auto& e : o->earlier) obj->held.push_back(e);
   if (!moved) {
     obj->held.emplace_back(frame.index, o->T_world_object);

@@ -48,6 +48,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("report_max_held_frames", &report_max_held_frames);
   r.readInt("report_min_frames", &report_min_frames);
   r.readInt("report_min_seen_frames", &report_min_seen_frames);
+  r.readDouble("report_surface_share", &report_surface_share);
   r.readInt("persist_min_features", &persist_min_features);
   r.readInt("coast_frames", &coast_frames);
   r.readInt("persist_max_gap", &persist_max_gap);
@@ -123,6 +124,8 @@ Status SegmentationParams::check() const {
   need(fin(long_inlier_threshold_px) && long_inlier_threshold_px > 0, "Segmentation.long_inlier_threshold_px must be > 0");
   need(fin(report_min_motion_m) && report_min_motion_m >= 0, "Segmentation.report_min_motion_m must be >= 0");
   need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
+  need(fin(report_surface_share) && report_surface_share >= 0 && report_surface_share <= 1,
+       "Segmentation.report_surface_share must be in [0, 1] (0: off)");
   need(report_min_seen_frames >= 1 && report_min_seen_frames <= 30, "Segmentation.report_min_seen_frames must be in [1, 30]");
   need(report_max_held_frames >= 1 && report_max_held_frames <= 300,
        "Segmentation.report_max_held_frames must be in [1, 300]");

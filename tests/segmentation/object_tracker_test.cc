@@ -390,6 +390,38 @@ TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
   EXPECT_EQ(ids(0.2).size(), 2u) << "with the usual descriptor share it is not recognised (the test means nothing otherwise)";
 }
 
+// A patch of texture sliding along the floor 3.5 m ahead (5 cm per frame; a lit pattern that drifts with
+// the view) fits a motion of its own, but lies on the plane of the static floor around it: it is
+// not reported. A box driving on that floor is. Without the rule the patch is an object.
+TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
+  auto reported = [](double share) {
+    test::SyntheticSequence seq(55, 0.05);  // little noise: depth within a cm at 3-4 m
+    seq.addStatic(300);
+    std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
+    test::SynthObject floor;  // still: the segmentation calls it static
+    floor.id = 5;
+    for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq.rng()), 0, uz(seq.rng())));
+    floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
+    test::SynthObject patch;
+    patch.id = 1;
+    for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq.rng()), 0, up(seq.rng())));
+    patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
+    patch.velocity = Eigen::Vector3d(0.05, 0, 0);
+    test::SynthObject box = test::drivingBox(seq.rng(), 2, 80);
+    for (const auto& o : {floor, patch, box}) seq.addObject(o);
+    SegmentationParams sp = synthParams();
+    sp.report_surface_share = share;
+    const SeqRun run = runSequence(seq, {patch, box}, 20, sp);
+    std::set<int> gts;
+    for (const auto& [gt, ids] : run.votes) gts.insert(gt);
+    return gts;
+  };
+  const std::set<int> with = reported(0.6);
+  EXPECT_EQ(with.count(1), 0u) << "the sliding patch was reported";
+  EXPECT_EQ(with.count(2), 1u) << "the box on the floor was not";
+  EXPECT_EQ(reported(0).count(1), 1u) << "without the rule the patch is an object (the test means nothing otherwise)";
+}
+
 // A moving box whose motion clusters show up in two frames only (8 and 9, a burst; the
 // segmenter's other clusters of it are dropped) and which is gone from frame 10: it is
 // confirmed, its poses are found back to frame 0, but it is never seen a third time, so it is

@@ -89,6 +89,7 @@ class ObjectTracker {
     std::uint64_t first_index = 0;                        // the frame of its first pose
     int frames_seen = 0;                                  // frames with a pose of its own (not back-filled)
     std::uint64_t first_seen = 0;                         // the frame it was first seen in
+    int surface_frames = 0;                               // report attempts found on a static surface
     bool static_region = false;                           // it did not move in time: never reported
     std::optional<std::uint64_t> last_output;             // the last frame it is in the output for
   };
@@ -120,7 +121,8 @@ class ObjectTracker {
   // frame) have moved report_min_motion_m (median) from where its first pose put them; the
   // frame that shows it also carries the poses held back before (in o->earlier, as a first
   // sight).
-  bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, ObjectObservation* o) const;
+  bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& labels, ObjectObservation* o) const;
+  bool onStaticSurface(const TrackedFrame& frame, const std::vector<int>& labels, const std::vector<int>& feats) const;
   void coast(const TrackedFrame& frame, ObjectFrameResult* out);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);

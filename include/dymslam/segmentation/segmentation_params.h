@@ -62,6 +62,11 @@ struct SegmentationParams {
   int report_max_held_frames = 15;
   int report_min_frames = 5;  // ... and once its poses span this many frames (back-filled ones included)
   int report_min_seen_frames = 3;  // ... and it has a pose of its own (not back-filled) in this many frames
+  // ... and it is not a patch of a static surface: this share of its features lie within 3 cm
+  // of the dominant plane of the static features around it (within 30 px in the image; at least
+  // 10 on the plane). Texture that drifts with the view (soft, lit patterns on a floor) fits a
+  // motion of its own there. Found so at two report attempts, it is never reported (0: off).
+  double report_surface_share = 0.6;
   // An object about to be reported that moves with one already reported (its points, over
   // up to duplicate_window_frames, within duplicate_max_px of where that object's motion
   // takes them) and lies within duplicate_radius_m of it is a part of it: it joins it (0: off).
