@@ -177,7 +177,7 @@ SegmentationResult MotionSegmenter::segment(const TrackedFrame& frame, const Ste
   }
   res.drifting = drifting;
   if (frame.state != TrackingState::kInit)
-    for (const auto [L, slow_only] : {std::pair{params_.long_baseline_frames, false}, std::pair{params_.mid_baseline_frames, true}})
+    for (const auto& [L, slow_only] : {std::pair{params_.long_baseline_frames, false}, std::pair{params_.mid_baseline_frames, true}})
       if (L > 1) addLongBaselineClusters(frame, rig, static_cast<std::uint64_t>(L), slow_only, &res);
   history_.push_back(std::move(cur));
   const std::uint64_t keep = std::max<std::uint64_t>(
