@@ -5,7 +5,6 @@
 #include <limits>
 #include <random>
 
-
 #include "dymslam/segmentation/object_ba.h"
 #include "dymslam/segmentation/object_matching.h"
 #include "dymslam/segmentation/rigid_motion.h"
