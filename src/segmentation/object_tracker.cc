@@ -109,6 +109,8 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       // only a fragment that moves like the object's cluster
       const std::optional<Eigen::Vector3d> v_o = clusterVelocity(frame, seg.clusters[obj_clusters[k][0]]);
       if (v_c && v_o && !velocitiesAgree(*v_c, *v_o, 0.3, 0.01)) continue;
+      // (centroids of a turning and a still object agree: the motions at its points must too)
+      if (motionDisagreementPx(frame, rig, mc, seg.clusters[obj_clusters[k][0]]) > params_.inlier_threshold_px) continue;
       // (near, or its tracks vote for the object: a part of it the engine keeps apart)
       const double d = voted[c] == static_cast<int>(k) ? 0.0 : (cw - assigned_centroid[k]).norm();
       if (d < params_.reacquire_radius_m && d < best_d) {
@@ -526,6 +528,10 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   if (frame.index + 1 < obj->first_index + static_cast<std::uint64_t>(params_.report_min_frames)) moved = false;
   // a cluster that is gone again at once (a burst of bad matches) is not an object either
   if (obj->frames_seen < params_.report_min_seen_frames) moved = false;
+  // (too few of its points in this frame to tell: it waits for a frame with more)
+  int n_depth = 0;
+  for (int i : o->features) n_depth += frame.features[i].hasDepth() && frame.features[i].p_cur.allFinite();
+  if (params_.report_surface_share > 0 && n_depth < 6) moved = false;
   if (moved && onStaticSurface(frame, labels, o->features)) {
     moved = false;
     if (++obj->surface_frames >= 2) {  // twice: a patch of the surface, never an object

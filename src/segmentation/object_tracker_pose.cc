@@ -210,6 +210,35 @@ std::optional<Eigen::Vector3d> ObjectTracker::clusterVelocity(const TrackedFrame
   return Eigen::Vector3d((frame.T_world_camera * c - then) / static_cast<double>(L));
 }
 
+double ObjectTracker::motionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& a,
+                                           const MotionCluster& b) const {
+  // world motion of a cluster over its baseline (the velocity of a point x: per frame)
+  const auto worldMotion = [&](const MotionCluster& mc) -> std::optional<SE3> {
+    const std::uint64_t L = static_cast<std::uint64_t>(std::max(1, mc.baseline_frames));
+    const auto it = L > frame.index ? camera_poses_.end() : camera_poses_.find(frame.index - L);
+    if (it == camera_poses_.end()) return std::nullopt;
+    return SE3(frame.T_world_camera * mc.T_cur_prev * it->second.inverse());  // world(t-L) -> world(t)
+  };
+  const std::optional<SE3> Wa = worldMotion(a), Wb = worldMotion(b);
+  if (!Wa || !Wb) return -1;
+  const double La = std::max(1, a.baseline_frames), Lb = std::max(1, b.baseline_frames), H = std::max(La, Lb);
+  const SE3 T_cw = frame.T_world_camera.inverse();
+  std::vector<double> e;
+  for (int i : a.features) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
+    const Eigen::Vector3d x = frame.T_world_camera * f.p_cur;
+    // per-frame velocities of x under both motions; their difference over the longer baseline
+    const Eigen::Vector3d va = (x - Wa->inverse() * x) / La, vb = (x - Wb->inverse() * x) / Lb;
+    Eigen::Vector3d p, q;
+    if (!projectStereoUvr(rig, T_cw * x, &p) || !projectStereoUvr(rig, T_cw * (x - H * (va - vb)), &q)) continue;
+    e.push_back((p - q).head<2>().norm());
+  }
+  if (e.empty()) return -1;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
 void ObjectTracker::initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats) {
   // The object frame's origin: the per-axis median of its first points (a few points of
   // the background in the first cluster do not move it off the object).

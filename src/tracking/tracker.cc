@@ -250,6 +250,85 @@ void Tracker::refineTracksKlt(TrackedFrame* out) const {
   }
 }
 
+int Tracker::recoverTracks(const SE3& T_cw_pred, TrackedFrame* out) {
+  const int G = params_.track_recovery_frames;
+  if (G < 2 || !has_prev_) {
+    ended_.clear();
+    return 0;
+  }
+  std::vector<Feature>& cur = out->features;
+  std::unordered_set<long> alive;
+  for (const Feature& f : cur) alive.insert(f.track_id);
+  ended_.erase(std::remove_if(ended_.begin(), ended_.end(),
+                              [&](const EndedTrack& e) {
+                                return e.last_index + static_cast<std::uint64_t>(G) < out->index || alive.count(e.track_id);
+                              }),
+               ended_.end());
+  int n = 0;
+  if (!ended_.empty() && !cur.empty()) {
+    FeatureGrid grid(cur, rig_.width, rig_.height, 16);
+    const double r = params_.track_recovery_radius_px, r2 = r * r;
+    std::vector<int> best_dist(cur.size(), INT_MAX), best_e(cur.size(), -1);
+    for (int k = 0; k < static_cast<int>(ended_.size()); ++k) {
+      const EndedTrack& e = ended_[k];
+      // (an object's track is not predicted by the camera's motion)
+      const auto lab = labels_.find(e.track_id);
+      if (lab != labels_.end() && lab->second != 0) continue;
+      Eigen::Vector3d uvr;
+      if (!projectStereo(rig_, T_cw_pred * e.p_world, &uvr)) continue;
+      int best = INT_MAX, second = INT_MAX, bi = -1;
+      grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
+        const Feature& f = cur[i];
+        if (f.has_prev) return;
+        const double du = f.kp.pt.x - uvr.x(), dv = f.kp.pt.y - uvr.y();
+        if (du * du + dv * dv > r2) return;
+        if (f.u_right >= 0 && std::abs(f.u_right - uvr.z()) > 2 * r) return;
+        const int d = hammingDistance(e.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i));
+        if (d < best) {
+          second = best;
+          best = d;
+          bi = i;
+        } else if (d < second) {
+          second = d;
+        }
+      });
+      if (bi < 0 || best > params_.temporal_max_hamming) continue;
+      if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
+      if (best < best_dist[bi]) {
+        best_dist[bi] = best;
+        best_e[bi] = k;
+      }
+    }
+    std::vector<char> used(ended_.size(), 0);
+    for (std::size_t i = 0; i < cur.size(); ++i) {
+      if (best_e[i] < 0) continue;
+      Feature& f = cur[i];
+      f.track_id = ended_[best_e[i]].track_id;
+      const auto it = labels_.find(f.track_id);
+      f.label = it == labels_.end() ? 0 : it->second;
+      alive.insert(f.track_id);
+      used[best_e[i]] = 1;
+      ++n;
+    }
+    std::size_t w = 0;
+    for (std::size_t k = 0; k < ended_.size(); ++k)
+      if (!used[k]) ended_[w++] = ended_[k];
+    ended_.resize(w);
+  }
+  const SE3 T_wc_prev = T_cw_prev_.inverse();
+  for (int j = 0; j < static_cast<int>(prev_.features.size()); ++j) {
+    const Feature& pf = prev_.features[j];
+    if (!pf.hasDepth() || alive.count(pf.track_id)) continue;
+    EndedTrack e;
+    e.track_id = pf.track_id;
+    e.last_index = prev_.index;
+    e.p_world = T_wc_prev * pf.p_cur;
+    std::memcpy(e.descriptor.data(), prev_.descriptors.ptr<std::uint8_t>(j), 32);
+    ended_.push_back(e);
+  }
+  return n;
+}
+
 bool Tracker::estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw) {
   std::vector<PoseObservation> obs;
   std::vector<int> feat_of_obs;
@@ -408,6 +487,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
     map_.clear();
     dynamic_tracks_.clear();
     labels_.clear();
+    ended_.clear();
     prev_ = TrackedFrame();
     ++map_index_;
   }
@@ -418,6 +498,7 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
     ScopedTimer t(profiler_, "track.temporal");
     associateTemporal(velocity_, params_.temporal_radius, &out);
     refineTracksKlt(&out);
+    recoverTracks(T_cw_pred, &out);
   }
   ScopedTimer t(profiler_, "track.pose");
   SE3 T_cw = T_cw_pred;

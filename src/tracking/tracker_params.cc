@@ -32,6 +32,8 @@ Status TrackerParams::load(const cv::FileNode& node) {
   r.readDouble("temporal_klt_max_shift_px", &temporal_klt_max_shift_px);
   r.readInt("temporal_max_hamming", &temporal_max_hamming);
   r.readDouble("temporal_ratio", &temporal_ratio);
+  r.readInt("track_recovery_frames", &track_recovery_frames);
+  r.readDouble("track_recovery_radius_px", &track_recovery_radius_px);
   r.readDouble("far_depth", &far_depth);
   r.readInt("map_keep_frames", &map_keep_frames);
   r.readDouble("map_search_radius", &map_search_radius);
@@ -84,6 +86,9 @@ Status TrackerParams::check() const {
   need(finite(temporal_radius) && temporal_radius > 0 && temporal_radius <= 500, "Tracker.temporal_radius must be in (0, 500]");
   need(temporal_max_hamming >= 0 && temporal_max_hamming <= 256, "Tracker.temporal_max_hamming must be in [0, 256]");
   need(finite(temporal_ratio) && temporal_ratio >= 0 && temporal_ratio <= 1, "Tracker.temporal_ratio must be in [0, 1]");
+  need(track_recovery_frames >= 0 && track_recovery_frames <= 10, "Tracker.track_recovery_frames must be in [0, 10]");
+  need(finite(track_recovery_radius_px) && track_recovery_radius_px > 0 && track_recovery_radius_px <= 64,
+       "Tracker.track_recovery_radius_px must be in (0, 64]");
   need(finite(far_depth) && far_depth > 0, "Tracker.far_depth must be > 0");
   need(map_keep_frames >= 0 && map_keep_frames <= 1000, "Tracker.map_keep_frames must be in [0, 1000]");
   need(finite(map_search_radius) && map_search_radius >= 0, "Tracker.map_search_radius must be >= 0");

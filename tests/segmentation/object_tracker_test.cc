@@ -422,6 +422,46 @@ TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
   EXPECT_EQ(reported(0).count(1), 1u) << "without the rule the patch is an object (the test means nothing otherwise)";
 }
 
+// The sliding patch again, but only 5 of its features have depth for the object tracker (the
+// segmentation had them all): too few to tell whether they lie on the surface, so it is not
+// reported (it waits for a frame with more, and is a static region in the end).
+TEST(ObjectTracker, ObjectWithTooFewPointsToTestTheSurfaceWaits) {
+  test::SyntheticSequence seq(55, 0.05);
+  seq.addStatic(300);
+  std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
+  test::SynthObject floor;
+  floor.id = 5;
+  for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq.rng()), 0, uz(seq.rng())));
+  floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
+  test::SynthObject patch;
+  patch.id = 1;
+  for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq.rng()), 0, up(seq.rng())));
+  patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
+  patch.velocity = Eigen::Vector3d(0.05, 0, 0);
+  seq.addObject(floor);
+  seq.addObject(patch);
+  SegmentationParams sp = synthParams();
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  int reported_patch = 0;
+  for (int f = 0; f < 30; ++f) {
+    test::SynthFrame sf = seq.frame(f);
+    const SegmentationResult s = seg.segment(sf.frame, rig);
+    {
+      int kept = 0;
+      for (std::size_t i = 0; i < sf.frame.features.size(); ++i)
+        if (sf.gt_label[i] == 1 && ++kept > 5) sf.frame.features[i].depth = -1;
+    }
+    for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects) {
+      int on_patch = 0;
+      for (int i : o.features) on_patch += sf.gt_label[i] == 1;
+      reported_patch += 2 * on_patch > static_cast<int>(o.features.size());
+    }
+  }
+  EXPECT_EQ(reported_patch, 0) << "the patch was reported in frames where its surface could not be tested";
+}
+
 // A moving box whose motion clusters show up in two frames only (8 and 9, a burst; the
 // segmenter's other clusters of it are dropped) and which is gone from frame 10: it is
 // confirmed, its poses are found back to frame 0, but it is never seen a third time, so it is
@@ -665,6 +705,45 @@ TEST(ObjectTracker, ObjectIsCoastedThroughTheFirstFramesItIsNotSeen) {
 // (an elongated object), would become a second object; it moves with the object, so it
 // joins it when it is about to be reported, and its clusters, whose tracks now vote for the
 // object, stay with it.
+// A box turning in place (0.2 rad per frame, its centroid still; short tracks) comes into
+// view next to a box driving slowly towards it (12 mm per frame): the centroids move alike
+// (within the fragment test's tolerance), but the motions at the turning box's points do not.
+// It is an object of its own, not a fragment of the driving one.
+TEST(ObjectTracker, TurningObjectNextToADrivingOneIsNotItsFragment) {
+  test::SyntheticSequence seq(57, 0.3);
+  seq.addStatic(500);
+  const test::SynthObject a =
+      movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(-0.2, 0.2, 5), Eigen::Vector3d(0.012, 0, 0));
+  test::SynthObject b = movingBox(seq.rng(), 2, 80, 0.6, Eigen::Vector3d(0.6, 0.2, 5), Eigen::Vector3d::Zero());
+  b.yaw_rate = 0.2;
+  b.first_frame = 8;  // it comes into view with the driving box tracked
+  b.track_life = 4;   // its tracks are short (a turning surface): they seldom vote for it
+  seq.addObject(a);
+  seq.addObject(b);
+  SegmentationParams sp = synthParams();
+  sp.report_min_motion_m = 0;
+  sp.grow_radius_px = 0;  // (growth is not what is tested here)
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  std::map<int, std::map<int, int>> labelled;  // gt id -> est id -> features, over the run
+  for (int f = 0; f < 30; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+    for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
+      if (sf.gt_label[i] > 0 && r.feature_labels[i] > 0) ++labelled[sf.gt_label[i]][r.feature_labels[i]];
+  }
+  const auto majority = [](const std::map<int, int>& v) {
+    return std::max_element(v.begin(), v.end(), [](const auto& x, const auto& y) { return x.second < y.second; })->first;
+  };
+  ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
+  ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
+  const int id_a = majority(labelled[1]), id_b = majority(labelled[2]);
+  EXPECT_NE(id_a, id_b);
+  EXPECT_GE(labelled[2][id_b], 200) << "the turning box was tracked too little";
+  EXPECT_LE(labelled[2][id_a], 5) << "the turning box's features were given the driving box's id";
+}
+
 TEST(ObjectTracker, PartMovingWithAnObjectJoinsIt) {
   auto run = [](double duplicate_max_px) {
     test::SyntheticSequence seq(53, 0.3);

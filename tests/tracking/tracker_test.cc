@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -228,6 +229,71 @@ TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
       EXPECT_EQ(t.state, TrackingState::kOk);
     }
   }
+}
+
+
+// Track recovery on dev_turntable: a feature with no match in the frame before continues a
+// track that ended a frame or two earlier. Tracks on the turning object (the detector misses
+// its corners in some frames as the shading changes) reach further back, and the continued
+// tracks on the background are the same points: where the ground-truth poses take their
+// last 3D point is where the feature is.
+TEST(Tracker, RecoveredTracksContinueTheSamePoints) {
+  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  const std::string dir = kData + "/dev_turntable";
+  std::vector<SE3> gt;
+  test::loadPoses(dir + "/poses.txt", &gt);
+  const StereoRig rig = test::devRig();
+  struct Seen {
+    int frame;
+    cv::Point2f uv;
+    Eigen::Vector3d p;
+    bool depth;
+  };
+  auto run = [&](int recovery_frames, int* n_continued, int* n_right) {
+    TrackerParams tp;
+    tp.track_recovery_frames = recovery_frames;
+    Tracker tracker(rig, tp);
+    std::map<long, Seen> last;   // track -> its last sighting
+    std::map<long, int> first;   // track -> its first frame
+    int on_object = 0, long_on_object = 0;
+    *n_continued = *n_right = 0;
+    for (int i = 0; i < 30; ++i) {
+      StereoFrame f;
+      f.index = i;
+      f.timestamp = i / 15.0;
+      f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+      f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+      char mp[64];
+      std::snprintf(mp, sizeof(mp), "/masks/%06d.png", i);
+      const cv::Mat mask = cv::imread(dir + mp, cv::IMREAD_GRAYSCALE);
+      const TrackedFrame t = tracker.track(f);
+      for (const Feature& ft : t.features) {
+        const int m = mask.at<std::uint8_t>(cvRound(ft.kp.pt.y), cvRound(ft.kp.pt.x));
+        first.emplace(ft.track_id, i);
+        if (m == 1) {
+          ++on_object;
+          long_on_object += first[ft.track_id] <= i - 6;
+        }
+        const auto it = last.find(ft.track_id);
+        if (it != last.end() && it->second.frame <= i - 2 && it->second.depth && m == 0) {
+          ++*n_continued;
+          const Eigen::Vector3d x = gt[i].inverse() * (gt[it->second.frame] * it->second.p);
+          const double du = rig.fx * x.x() / x.z() + rig.cx - ft.kp.pt.x, dv = rig.fy * x.y() / x.z() + rig.cy - ft.kp.pt.y;
+          *n_right += std::hypot(du, dv) <= 4.0;
+        }
+        last[ft.track_id] = {i, ft.kp.pt, ft.p_cur, ft.hasDepth()};
+      }
+    }
+    return static_cast<double>(long_on_object) / std::max(1, on_object);
+  };
+  int off_continued = 0, off_right = 0, n = 0, right = 0;
+  const double without = run(0, &off_continued, &off_right);
+  const double with = run(3, &n, &right);
+  // (the local map search alone continues static tracks too, by their map points)
+  EXPECT_GE(with, without + 0.08) << "tracks on the turning object reach 6 frames back: " << without << " -> " << with;
+  EXPECT_GE(n, 1.3 * off_continued) << "few more tracks continued on the background";
+  EXPECT_GE(right, 0.95 * n) << right << " of " << n << " continued tracks are within 4 px of where the true motion puts their point";
+  EXPECT_GE(right - off_right, 0.9 * (n - off_continued)) << "the tracks recovery adds are less right than the others";
 }
 
 }  // namespace

@@ -114,6 +114,11 @@ class ObjectTracker {
   std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
   SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;
   std::optional<Eigen::Vector3d> clusterVelocity(const TrackedFrame& frame, const MotionCluster& mc) const;
+  // How far apart (median, pixels) the motions of clusters a and b put a's points over the
+  // longer of their baselines (both as world velocities per frame); -1 where a camera pose
+  // is unknown.
+  double motionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& a,
+                              const MotionCluster& b) const;
   void growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
                     const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
   void recordTracks(const TrackedFrame& frame);

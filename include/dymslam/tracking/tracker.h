@@ -63,6 +63,10 @@ class Tracker {
   void focusBoxes(std::vector<cv::Rect>* left, std::vector<cv::Rect>* right) const;
   void associateTemporal(const SE3& T_cur_prev_pred, double radius, TrackedFrame* out);
   void refineTracksKlt(TrackedFrame* out) const;
+  // Features without a match in the previous frame continue recently ended tracks
+  // (TrackerParams::track_recovery_frames); then the tracks that ended in the previous frame
+  // join the recently ended ones. Returns the number of tracks continued.
+  int recoverTracks(const SE3& T_cw_pred, TrackedFrame* out);
   bool estimateAndRefine(const SE3& T_cw_pred, bool ransac, TrackedFrame* out, SE3* T_cw);
   int searchLocalMap(const SE3& T_cw, TrackedFrame* out);
   void updateMap(const SE3& T_cw, bool pose_ok, bool keyframe, TrackedFrame* out);
@@ -81,6 +85,13 @@ class Tracker {
   // Live tracks whose map point was dropped as a repeated outlier (likely on a moving
   // object): they get no new map point while the track lasts.
   std::unordered_set<long> dynamic_tracks_;
+  struct EndedTrack {
+    long track_id = -1;
+    std::uint64_t last_index = 0;  // the frame it was last seen in
+    Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+    std::array<std::uint8_t, 32> descriptor;
+  };
+  std::vector<EndedTrack> ended_;  // recently ended tracks with depth (oldest first)
   long next_track_id_ = 0;
   int frames_since_kf_ = 0;
   int lost_streak_ = 0;                  // consecutive lost frames

@@ -46,6 +46,13 @@ struct TrackerParams {
   int temporal_max_hamming = 60;
   double temporal_ratio = 0.85;      // best / second best (0 disables)
   double far_depth = 20.0;           // depth assumed for predicting features without depth
+  // Track recovery: a feature with no match in the previous frame continues a track that
+  // ended up to this many frames before (2 at least; 0: off), found around where the
+  // predicted camera pose puts that track's last 3D point (within track_recovery_radius_px;
+  // the temporal descriptor tests; tracks labelled with an object are not continued). Corners the detector misses in one frame (shading on a turning surface) break
+  // tracks; multi-frame baselines and object maps need them whole.
+  int track_recovery_frames = 0;
+  double track_recovery_radius_px = 4.0;
 
   // --- local map (points of live and recently lost tracks) ---
   int map_keep_frames = 15;          // a point unseen for this many frames is dropped
