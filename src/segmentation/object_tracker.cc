@@ -531,7 +531,7 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
   // (too few of its points in this frame to tell: it waits for a frame with more)
   int n_depth = 0;
   for (int i : o->features) n_depth += frame.features[i].hasDepth() && frame.features[i].p_cur.allFinite();
-  if (params_.report_surface_share > 0 && n_depth < 6) moved = false;
+  if (params_.report_surface_share > 0 && n_depth < params_.report_surface_min_points) moved = false;
   if (moved && onStaticSurface(frame, labels, o->features)) {
     moved = false;
     if (++obj->surface_frames >= 2) {  // twice: a patch of the surface, never an object

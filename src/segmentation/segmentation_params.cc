@@ -49,6 +49,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("report_min_frames", &report_min_frames);
   r.readInt("report_min_seen_frames", &report_min_seen_frames);
   r.readDouble("report_surface_share", &report_surface_share);
+  r.readInt("report_surface_min_points", &report_surface_min_points);
   r.readInt("persist_min_features", &persist_min_features);
   r.readInt("coast_frames", &coast_frames);
   r.readInt("persist_max_gap", &persist_max_gap);
@@ -126,6 +127,8 @@ Status SegmentationParams::check() const {
   need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
   need(fin(report_surface_share) && report_surface_share >= 0 && report_surface_share <= 1,
        "Segmentation.report_surface_share must be in [0, 1] (0: off)");
+  need(report_surface_min_points >= 3 && report_surface_min_points <= 1000,
+       "Segmentation.report_surface_min_points must be in [3, 1000]");
   need(report_min_seen_frames >= 1 && report_min_seen_frames <= 30, "Segmentation.report_min_seen_frames must be in [1, 30]");
   need(report_max_held_frames >= 1 && report_max_held_frames <= 300,
        "Segmentation.report_max_held_frames must be in [1, 300]");

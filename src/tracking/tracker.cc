@@ -279,10 +279,12 @@ int Tracker::recoverTracks(const SE3& T_cw_pred, TrackedFrame* out) {
       int best = INT_MAX, second = INT_MAX, bi = -1;
       grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
         const Feature& f = cur[i];
-        if (f.has_prev) return;
+        if (f.has_prev || f.u_right < 0) return;
         const double du = f.kp.pt.x - uvr.x(), dv = f.kp.pt.y - uvr.y();
         if (du * du + dv * dv > r2) return;
-        if (f.u_right >= 0 && std::abs(f.u_right - uvr.z()) > 2 * r) return;
+        // at the depth the track had (not an occluder in front of its point, nor the background behind)
+        const double disp = uvr.x() - uvr.z();
+        if (std::abs(f.kp.pt.x - f.u_right - disp) > 1.0 + 0.1 * disp) return;
         const int d = hammingDistance(e.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i));
         if (d < best) {
           second = best;

@@ -19,7 +19,7 @@ struct SegmentationParams {
   int rounds = 3;                   // linkage / resampling rounds
   double inlier_threshold_px = 3.0; // stereo reprojection error (norm over u_l, v, u_r)
   int ransac_iterations = 60;
-  int min_cluster_features = 8;     // smaller motion clusters are outliers
+  int min_cluster_features = 6;     // smaller motion clusters are outliers
   double merge_inlier_ratio = 0.9;  // merge two clusters when one motion explains this share
   double split_radius_px = 50;      // moving clusters are split into connected parts: pixel radius
   double split_disparity_ratio = 0.5;  // and disparity difference <= 1 px + ratio * disparity
@@ -52,7 +52,7 @@ struct SegmentationParams {
   int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
   double gap_fill_max_velocity_change_m = 0.05;  // ... if its velocity over the gap is within this of before (m/frame)
   int confirm_frames = 2;           // a new object must be seen in this many frames
-  int confirm_window_frames = 3;    // ... each within this many of the one before (1: consecutive)
+  int confirm_window_frames = 6;    // ... each within this many of the one before (1: consecutive)
   // A confirmed object is reported once its points have moved this far (median, world) from
   // where its first pose put them (0: at once); its poses before are held back and reported
   // with it. One that has not within report_max_held_frames of its first pose is a static
@@ -67,6 +67,7 @@ struct SegmentationParams {
   // 10 on the plane). Texture that drifts with the view (soft, lit patterns on a floor) fits a
   // motion of its own there. Found so at two report attempts, it is never reported (0: off).
   double report_surface_share = 0.6;
+  int report_surface_min_points = 10;  // ... tested in frames where it has this many points with depth (it waits for one)
   // An object about to be reported that moves with one already reported (its points, over
   // up to duplicate_window_frames, within duplicate_max_px of where that object's motion
   // takes them) and lies within duplicate_radius_m of it is a part of it: it joins it (0: off).
