@@ -114,7 +114,7 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
       obs.push_back(uvr);
       obs_z.push_back(at_j[k]->z());
     }
-    const std::size_t min_features = static_cast<std::size_t>(params_.persist_min_features);
+    const std::size_t min_features = static_cast<std::size_t>(params_.backfill_min_features);
     if (src.size() < min_features) break;
     SE3 T = T_next;  // camera j <- object, from the next frame's pose
     const std::vector<std::size_t> fit =

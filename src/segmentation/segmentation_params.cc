@@ -56,6 +56,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readInt("backfill_frames", &backfill_frames);
+  r.readInt("backfill_min_features", &backfill_min_features);
   r.readDouble("backfill_grow_radius_px", &backfill_grow_radius_px);
   r.readInt("gap_fill_frames", &gap_fill_frames);
   r.readDouble("gap_fill_max_velocity_change_m", &gap_fill_max_velocity_change_m);
@@ -140,6 +141,7 @@ Status SegmentationParams::check() const {
   need(std::isfinite(gap_fill_max_velocity_change_m) && gap_fill_max_velocity_change_m >= 0,
        "Segmentation.gap_fill_max_velocity_change_m must be >= 0");
   need(backfill_frames >= 0 && backfill_frames <= 60, "Segmentation.backfill_frames must be in [0, 60]");
+  need(backfill_min_features >= 3, "Segmentation.backfill_min_features must be >= 3");
   need(fin(backfill_grow_radius_px) && backfill_grow_radius_px >= 0, "Segmentation.backfill_grow_radius_px must be >= 0");
   need(fin(persist_min_turn_deg) && persist_min_turn_deg >= 0, "Segmentation.persist_min_turn_deg must be >= 0");
   need(fin(depth_gate_m) && depth_gate_m >= 0, "Segmentation.depth_gate_m must be >= 0 (0: off)");

@@ -234,6 +234,38 @@ TEST(ObjectTracker, EarlierPosesReachBackBeyondTheLifeOfTheTracks) {
   }
 }
 
+// The back-fill goes back while backfill_min_features of the object's points are tracked in
+// the frame and fit: with more than the object has, it finds no earlier pose at all.
+TEST(ObjectTracker, EarlierPosesNeedEnoughTrackedPoints) {
+  auto earliest = [](int min_features) -> std::optional<std::uint64_t> {
+    test::SyntheticSequence seq(23, 0.5);
+    seq.addStatic(500);
+    test::SynthObject a = test::drivingBox(seq.rng(), 1, 60);
+    a.T_wo0 = test::makePose(0, Eigen::Vector3d(0.3, 0.2, 2.5));
+    a.velocity = Eigen::Vector3d(-0.05, 0, 0.03);
+    seq.addObject(a);
+    SegmentationParams sp = synthParams();
+    sp.confirm_frames = 6;  // confirmed late
+    sp.report_min_seen_frames = 1;  // reported at the confirmation, with the back-filled poses only
+    sp.report_min_frames = 1;
+    sp.report_min_motion_m = 0;
+    sp.backfill_min_features = min_features;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    for (int f = 0; f < 20; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
+        if (o.first_sight) return o.earlier.empty() ? std::optional<std::uint64_t>{} : o.earlier.front().first;
+    }
+    return std::nullopt;
+  };
+  const std::optional<std::uint64_t> dflt = earliest(SegmentationParams().backfill_min_features);
+  ASSERT_TRUE(dflt.has_value()) << "no earlier poses with the default";
+  EXPECT_LE(*dflt, 1u);
+  EXPECT_FALSE(earliest(200).has_value()) << "earlier poses from fewer points than asked for";
+}
+
 // A region that moves against the static world from frame to frame but goes nowhere (here
 // a jitter of +-2 cm: 4.7 px per frame at 3 m; on real images reflections or a repeated
 // texture do this) is not reported; a moving object is, with the poses held back.

@@ -47,6 +47,7 @@ struct SegmentationParams {
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
   int min_object_features = 8;      // smaller clusters never become objects
   int backfill_frames = 45;         // on first sight, poses of up to this many frames before (0: none; <= 60)
+  int backfill_min_features = 5;    // ... back while this many of its points are tracked there and fit (>= 3)
   // going back, tracks that ended earlier, this near its points and moving with it, join the object (0: off)
   double backfill_grow_radius_px = 40;
   int gap_fill_frames = 15;         // a re-found object: poses interpolated over a gap of up to this many frames (0: none)
