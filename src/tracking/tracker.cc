@@ -53,6 +53,30 @@ class FeatureGrid {
   std::vector<std::vector<int>> cells_;
 };
 
+// The nearest descriptor (Hamming distance) to `desc` among the features within r px of
+// (u, v) that `accept` takes: its index (-1: none), its distance and the second best one.
+struct NearestTwo {
+  int index = -1, best = INT_MAX, second = INT_MAX;
+};
+template <class Accept>
+NearestTwo nearestTwo(const FeatureGrid& grid, const std::vector<Feature>& f, const cv::Mat& descriptors,
+                      const std::uint8_t* desc, double u, double v, double r, Accept accept) {
+  NearestTwo t;
+  grid.forEachNear(u, v, r, [&](int i) {
+    const double du = f[i].kp.pt.x - u, dv = f[i].kp.pt.y - v;
+    if (du * du + dv * dv > r * r || !accept(f[i])) return;
+    const int d = hammingDistance(desc, descriptors.ptr<std::uint8_t>(i));
+    if (d < t.best) {
+      t.second = t.best;
+      t.best = d;
+      t.index = i;
+    } else if (d < t.second) {
+      t.second = d;
+    }
+  });
+  return t;
+}
+
 cv::Mat toGray(const cv::Mat& img) {
   if (img.empty()) return cv::Mat();
   cv::Mat g;
@@ -162,7 +186,7 @@ void Tracker::associateTemporal(const SE3& T_cur_prev, double radius, TrackedFra
   std::vector<int> best_dist(n_cur, INT_MAX), best_prev(n_cur, -1);
   if (has_prev_ && !prev_.features.empty() && n_cur > 0) {
     FeatureGrid grid(cur, rig_.width, rig_.height, 16);
-    const double r = radius, r2 = r * r;
+    const double r = radius;
     for (int j = 0; j < static_cast<int>(prev_.features.size()); ++j) {
       const Feature& pf = prev_.features[j];
       Eigen::Vector3d p_prev = pf.hasDepth() ? pf.p_cur
@@ -171,20 +195,8 @@ void Tracker::associateTemporal(const SE3& T_cur_prev, double radius, TrackedFra
                                                                params_.far_depth);
       Eigen::Vector3d uvr;
       if (!projectStereo(rig_, T_cur_prev * p_prev, &uvr)) continue;
-      const std::uint8_t* dp = prev_.descriptors.ptr<std::uint8_t>(j);
-      int best = INT_MAX, second = INT_MAX, bi = -1;
-      grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
-        const double du = cur[i].kp.pt.x - uvr.x(), dv = cur[i].kp.pt.y - uvr.y();
-        if (du * du + dv * dv > r2) return;
-        const int d = hammingDistance(dp, out->descriptors.ptr<std::uint8_t>(i));
-        if (d < best) {
-          second = best;
-          best = d;
-          bi = i;
-        } else if (d < second) {
-          second = d;
-        }
-      });
+      const auto [bi, best, second] = nearestTwo(grid, cur, out->descriptors, prev_.descriptors.ptr<std::uint8_t>(j), uvr.x(),
+                                                 uvr.y(), r, [](const Feature&) { return true; });
       if (bi < 0 || best > params_.temporal_max_hamming) continue;
       if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
       if (best < best_dist[bi]) {
@@ -267,7 +279,7 @@ int Tracker::recoverTracks(const SE3& T_cw_pred, TrackedFrame* out) {
   int n = 0;
   if (!ended_.empty() && !cur.empty()) {
     FeatureGrid grid(cur, rig_.width, rig_.height, 16);
-    const double r = params_.track_recovery_radius_px, r2 = r * r;
+    const double r = params_.track_recovery_radius_px;
     std::vector<int> best_dist(cur.size(), INT_MAX), best_e(cur.size(), -1);
     for (int k = 0; k < static_cast<int>(ended_.size()); ++k) {
       const EndedTrack& e = ended_[k];
@@ -276,24 +288,12 @@ int Tracker::recoverTracks(const SE3& T_cw_pred, TrackedFrame* out) {
       if (lab != labels_.end() && lab->second != 0) continue;
       Eigen::Vector3d uvr;
       if (!projectStereo(rig_, T_cw_pred * e.p_world, &uvr)) continue;
-      int best = INT_MAX, second = INT_MAX, bi = -1;
-      grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
-        const Feature& f = cur[i];
-        if (f.has_prev || f.u_right < 0) return;
-        const double du = f.kp.pt.x - uvr.x(), dv = f.kp.pt.y - uvr.y();
-        if (du * du + dv * dv > r2) return;
-        // at the depth the track had (not an occluder in front of its point, nor the background behind)
-        const double disp = uvr.x() - uvr.z();
-        if (std::abs(f.kp.pt.x - f.u_right - disp) > 1.0 + 0.1 * disp) return;
-        const int d = hammingDistance(e.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i));
-        if (d < best) {
-          second = best;
-          best = d;
-          bi = i;
-        } else if (d < second) {
-          second = d;
-        }
-      });
+      const double disp = uvr.x() - uvr.z();
+      const auto [bi, best, second] =
+          nearestTwo(grid, cur, out->descriptors, e.descriptor.data(), uvr.x(), uvr.y(), r, [&](const Feature& f) {
+            // at the depth the track had (not an occluder in front of its point, nor the background behind)
+            return !f.has_prev && f.u_right >= 0 && std::abs(f.kp.pt.x - f.u_right - disp) <= 1.0 + 0.1 * disp;
+          });
       if (bi < 0 || best > params_.temporal_max_hamming) continue;
       if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
       if (best < best_dist[bi]) {
@@ -382,7 +382,7 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
     if (!seen.count(id) && !labels_.count(id)) ids.push_back(id);
   std::sort(ids.begin(), ids.end());  // deterministic order
   FeatureGrid grid(cur, rig_.width, rig_.height, 16);
-  const double r = params_.map_search_radius, r2 = r * r;
+  const double r = params_.map_search_radius;
   std::vector<int> best_dist(cur.size(), INT_MAX);
   std::vector<long> best_id(cur.size(), -1);
   for (long id : ids) {
@@ -390,22 +390,11 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
     Eigen::Vector3d uvr;
     if (!projectStereo(rig_, T_cw * mp.p_world, &uvr)) continue;
     if (uvr.x() < 0 || uvr.y() < 0 || uvr.x() >= rig_.width || uvr.y() >= rig_.height) continue;
-    int best = INT_MAX, second = INT_MAX, bi = -1;
-    grid.forEachNear(uvr.x(), uvr.y(), r, [&](int i) {
-      const Feature& f = cur[i];
-      if (f.has_prev || map_.count(f.track_id)) return;  // already on a track with a map point
-      const double du = f.kp.pt.x - uvr.x(), dv = f.kp.pt.y - uvr.y();
-      if (du * du + dv * dv > r2) return;
-      if (f.u_right >= 0 && std::abs(f.u_right - uvr.z()) > 2 * r) return;
-      const int d = hammingDistance(mp.descriptor.data(), out->descriptors.ptr<std::uint8_t>(i));
-      if (d < best) {
-        second = best;
-        best = d;
-        bi = i;
-      } else if (d < second) {
-        second = d;
-      }
-    });
+    const auto [bi, best, second] =
+        nearestTwo(grid, cur, out->descriptors, mp.descriptor.data(), uvr.x(), uvr.y(), r, [&](const Feature& f) {
+          // not already on a track with a map point; at about the point's disparity
+          return !f.has_prev && !map_.count(f.track_id) && (f.u_right < 0 || std::abs(f.u_right - uvr.z()) <= 2 * r);
+        });
     if (bi < 0 || best > params_.map_max_hamming) continue;
     if (second != INT_MAX && best > 0.9 * second) continue;
     if (best < best_dist[bi]) {

@@ -43,6 +43,25 @@ test::SynthObject movingBox(std::mt19937& rng, int id, int n, double size, const
   return o;
 }
 
+// 300 static points, a floor (id 5, still: the segmentation calls it static) 1 m below the
+// camera, and on it a flat patch (id 1, 60 points) sliding sideways at 5 cm per frame.
+test::SynthObject addFloorWithSlidingPatch(test::SyntheticSequence* seq) {
+  seq->addStatic(300);
+  std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
+  test::SynthObject floor;
+  floor.id = 5;
+  for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq->rng()), 0, uz(seq->rng())));
+  floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
+  test::SynthObject patch;
+  patch.id = 1;
+  for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq->rng()), 0, up(seq->rng())));
+  patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
+  patch.velocity = Eigen::Vector3d(0.05, 0, 0);
+  seq->addObject(floor);
+  seq->addObject(patch);
+  return patch;
+}
+
 struct SeqRun {
   std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
   std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
@@ -428,19 +447,9 @@ TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
 TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
   auto reported = [](double share) {
     test::SyntheticSequence seq(55, 0.05);  // little noise: depth within a cm at 3-4 m
-    seq.addStatic(300);
-    std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
-    test::SynthObject floor;  // still: the segmentation calls it static
-    floor.id = 5;
-    for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq.rng()), 0, uz(seq.rng())));
-    floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
-    test::SynthObject patch;
-    patch.id = 1;
-    for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq.rng()), 0, up(seq.rng())));
-    patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
-    patch.velocity = Eigen::Vector3d(0.05, 0, 0);
-    test::SynthObject box = test::drivingBox(seq.rng(), 2, 80);
-    for (const auto& o : {floor, patch, box}) seq.addObject(o);
+    const test::SynthObject patch = addFloorWithSlidingPatch(&seq);
+    const test::SynthObject box = test::drivingBox(seq.rng(), 2, 80);
+    seq.addObject(box);
     SegmentationParams sp = synthParams();
     sp.report_surface_share = share;
     const SeqRun run = runSequence(seq, {patch, box}, 20, sp);
@@ -459,19 +468,7 @@ TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
 // reported (it waits for a frame with more, and is a static region in the end).
 TEST(ObjectTracker, ObjectWithTooFewPointsToTestTheSurfaceWaits) {
   test::SyntheticSequence seq(55, 0.05);
-  seq.addStatic(300);
-  std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
-  test::SynthObject floor;
-  floor.id = 5;
-  for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq.rng()), 0, uz(seq.rng())));
-  floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
-  test::SynthObject patch;
-  patch.id = 1;
-  for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq.rng()), 0, up(seq.rng())));
-  patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
-  patch.velocity = Eigen::Vector3d(0.05, 0, 0);
-  seq.addObject(floor);
-  seq.addObject(patch);
+  addFloorWithSlidingPatch(&seq);
   SegmentationParams sp = synthParams();
   MotionSegmenter seg(sp);
   ObjectTracker tracker(sp);
