@@ -9,99 +9,13 @@
 
 #include "dymslam/segmentation/motion_segmenter.h"
 #include "dymslam/segmentation/object_tracker.h"
+#include "object_tracker_util.h"
 #include "synthetic_motion.h"
 
 namespace dymslam {
 namespace {
 
-// Segmentation settings for the synthetic sequences: the generator's noise is independent on
-// u_l, v and u_r, so the plain (u_l, v, u_r) residual is the right one for it (the default
-// disparity weight models the front-end's noise).
-SegmentationParams synthParams() {
-  SegmentationParams sp;
-  sp.disparity_weight = 0;
-  return sp;
-}
-
-// 500 static points and a driving box (id 1, 80 points) that comes into view at first_frame.
-test::SynthObject addStaticAndBox(test::SyntheticSequence* seq, int first_frame = 0) {
-  seq->addStatic(500);
-  test::SynthObject a = test::drivingBox(seq->rng(), 1, 80);
-  a.first_frame = first_frame;
-  seq->addObject(a);
-  return a;
-}
-
-// A box of n points (size m) at `at` (yaw in rad), moving by `velocity` per frame.
-test::SynthObject movingBox(std::mt19937& rng, int id, int n, double size, const Eigen::Vector3d& at,
-                            const Eigen::Vector3d& velocity, double yaw = 0) {
-  test::SynthObject o;
-  o.id = id;
-  o.points = test::SyntheticSequence::boxPoints(rng, n, size);
-  o.T_wo0 = test::makePose(yaw, at);
-  o.velocity = velocity;
-  return o;
-}
-
-// 300 static points, a floor (id 5, still: the segmentation calls it static) 1 m below the
-// camera, and on it a flat patch (id 1, 60 points) sliding sideways at 5 cm per frame.
-test::SynthObject addFloorWithSlidingPatch(test::SyntheticSequence* seq) {
-  seq->addStatic(300);
-  std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(-1.5, 1.5), up(-0.3, 0.3);
-  test::SynthObject floor;
-  floor.id = 5;
-  for (int i = 0; i < 400; ++i) floor.points.push_back(Eigen::Vector3d(ux(seq->rng()), 0, uz(seq->rng())));
-  floor.T_wo0 = test::makePose(0, Eigen::Vector3d(0, 1.0, 4));
-  test::SynthObject patch;
-  patch.id = 1;
-  for (int i = 0; i < 60; ++i) patch.points.push_back(Eigen::Vector3d(up(seq->rng()), 0, up(seq->rng())));
-  patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.4, 1.0, 3.5));
-  patch.velocity = Eigen::Vector3d(0.05, 0, 0);
-  seq->addObject(floor);
-  seq->addObject(patch);
-  return patch;
-}
-
-struct SeqRun {
-  std::map<int, std::map<int, int>> votes;          // gt id -> est id -> frames
-  std::map<int, std::vector<std::pair<SE3, SE3>>> poses;  // est id -> (gt, est) pairs
-  std::set<int> static_called_object;                // frames where static majority got an id
-  std::map<long, int> last_track_labels;
-  int frames = 0;
-};
-
-// Runs segmentation + object tracking; each estimated object is compared with the
-// ground-truth label of the majority of its features.
-SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::SynthObject>& objs, int n_frames,
-                   const SegmentationParams& params = {}) {
-  SeqRun run;
-  MotionSegmenter seg(params);
-  ObjectTracker tracker(params);
-  const StereoRig rig = test::devRig();
-  for (int f = 0; f < n_frames; ++f) {
-    const test::SynthFrame sf = seq.frame(f, 0.05);
-    const SegmentationResult s = seg.segment(sf.frame, rig);
-    const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
-    ++run.frames;
-    run.last_track_labels = r.track_labels;
-    for (const ObjectObservation& o : r.objects) {
-      std::map<int, int> c;
-      for (int i : o.features) ++c[sf.gt_label[i]];
-      int gt = -1, best = -1;
-      for (const auto& [l, n] : c)
-        if (n > best) {
-          best = n;
-          gt = l;
-        }
-      if (gt == 0) run.static_called_object.insert(f);
-      if (gt <= 0) continue;
-      ++run.votes[gt][o.id];
-      for (const auto& so : objs)
-        if (so.id == gt) run.poses[o.id].push_back({so.pose(f), o.T_world_object});
-    }
-  }
-  return run;
-}
+using namespace ottest;
 
 TEST(ObjectTracker, IdsStableThroughOcclusionAndNewObjectGetsNewId) {
   test::SyntheticSequence seq(11, 0.5);
@@ -285,64 +199,6 @@ TEST(ObjectTracker, EarlierPosesNeedEnoughTrackedPoints) {
   EXPECT_FALSE(earliest(200).has_value()) << "earlier poses from fewer points than asked for";
 }
 
-// A region that moves against the static world from frame to frame but goes nowhere (here
-// a jitter of +-2 cm: 4.7 px per frame at 3 m; on real images reflections or a repeated
-// texture do this) is not reported; a moving object is, with the poses held back.
-TEST(ObjectTracker, ObjectIsReportedOnlyOnceItHasMoved) {
-  struct Run {
-    std::map<int, int> frames_of_gt;  // gt id -> frames reported (held-back poses included)
-    int jitter_clusters = 0;          // frames where the jittering region was a motion cluster
-    int jitter_labelled = 0;          // its features given an object id in the output
-    int unlabelled_object_features = 0;
-  };
-  auto run = [](const SegmentationParams& p) {
-    test::SyntheticSequence seq(31, 0.3);
-    seq.addStatic(500);
-    test::SynthObject still;
-    still.id = 1;
-    still.points = test::SyntheticSequence::boxPoints(seq.rng(), 60, 0.5);
-    still.T_wo0 = test::makePose(0, Eigen::Vector3d(1.2, -0.3, 2.5));
-    still.jitter_m = 0.015;
-    seq.addObject(still);
-    seq.addObject(test::drivingBox(seq.rng(), 2, 60));
-    MotionSegmenter seg(p);
-    ObjectTracker tracker(p);
-    const StereoRig rig = test::devRig();
-    Run out;
-    for (int f = 0; f < 20; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      const SegmentationResult s = seg.segment(sf.frame, rig);
-      for (const MotionCluster& c : s.clusters)
-        if (c.label > 0 && std::count_if(c.features.begin(), c.features.end(), [&](int i) { return sf.gt_label[i] == 1; }) >= 10) {
-          ++out.jitter_clusters;
-          break;
-        }
-      const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
-      for (const ObjectObservation& o : r.objects) {
-        std::map<int, int> c;
-        for (int i : o.features) ++c[sf.gt_label[i]];
-        const int gt = std::max_element(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
-        out.frames_of_gt[gt] += 1 + static_cast<int>(o.earlier.size());
-        for (int i : o.features) out.unlabelled_object_features += r.feature_labels[i] != o.id;
-      }
-      for (std::size_t i = 0; i < sf.gt_label.size(); ++i) out.jitter_labelled += sf.gt_label[i] == 1 && r.feature_labels[i] > 0;
-    }
-    return out;
-  };
-  SegmentationParams sp = synthParams();
-  const Run with = run(sp);
-  EXPECT_GE(with.jitter_clusters, 10) << "the jitter must be segmented as a motion for the test to mean anything";
-  EXPECT_EQ(with.frames_of_gt.count(1), 0u) << "the jittering region was reported as an object";
-  EXPECT_EQ(with.jitter_labelled, 0);
-  ASSERT_TRUE(with.frames_of_gt.count(2));
-  EXPECT_GE(with.frames_of_gt.at(2), 17) << "the moving object's frames, held-back ones included";
-  EXPECT_EQ(with.unlabelled_object_features, 0);
-  // Without the rule the jittering region is an object.
-  sp.report_min_motion_m = 0;
-  const Run without = run(sp);
-  EXPECT_GT(without.frames_of_gt.count(1) ? without.frames_of_gt.at(1) : 0, 5);
-}
-
 // A motion cluster of the object with a wrong motion (a few features, some of the
 // background): its stored points still give the right pose, near the object's own
 // constant-velocity prediction, and that pose is kept (it used to be rejected as a jump
@@ -385,36 +241,6 @@ TEST(ObjectTracker, WrongClusterMotionDoesNotMoveTheObject) {
   EXPECT_LT(max_err_after, 0.1);
 }
 
-// An object is reported once its poses (those found back in the frames before included)
-// span report_min_frames: a region whose tracks briefly fit a motion of their own has a pose
-// in a few frames only. The poses held back come with it.
-TEST(ObjectTracker, ObjectIsReportedOnceItsPosesSpanEnoughFrames) {
-  auto first_report = [](int min_frames) {
-    test::SyntheticSequence seq(52, 0.3);
-    addStaticAndBox(&seq, 4);
-    SegmentationParams sp = synthParams();
-    sp.report_min_frames = min_frames;
-    MotionSegmenter seg(sp);
-    ObjectTracker tracker(sp);
-    const StereoRig rig = test::devRig();
-    for (int f = 0; f < 20; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
-        if (o.first_sight) return std::make_pair(f, o);
-    }
-    return std::make_pair(-1, ObjectObservation{});
-  };
-  const auto [f1, o1] = first_report(1);
-  const auto [f8, o8] = first_report(8);
-  ASSERT_GE(f1, 0);
-  ASSERT_GE(f8, 0);
-  ASSERT_FALSE(o8.earlier.empty());
-  EXPECT_LT(f1 + 1, static_cast<int>(o1.earlier.front().first) + 8) << "confirmed before its poses span 8 frames";
-  EXPECT_EQ(f8 + 1, static_cast<int>(o8.earlier.front().first) + 8) << "reported when they do";
-  EXPECT_EQ(o8.earlier.back().first + 1, static_cast<std::uint64_t>(f8)) << "with every pose before";
-  EXPECT_GT(f8, f1);
-}
-
 // An object hidden for 8 frames (longer than persistence bridges) that comes back showing
 // another side (85 % of its points new: few descriptors match) where its constant velocity puts
 // it: it keeps its id, since it is both near its prediction and moving as it did. Demanding the
@@ -439,140 +265,6 @@ TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
   };
   EXPECT_EQ(ids(0.1).size(), 1u) << "the object came back under a new id";
   EXPECT_EQ(ids(0.2).size(), 2u) << "with the usual descriptor share it is not recognised (the test means nothing otherwise)";
-}
-
-// A patch of texture sliding along the floor 3.5 m ahead (5 cm per frame; a lit pattern that drifts with
-// the view) fits a motion of its own, but lies on the plane of the static floor around it: it is
-// not reported. A box driving on that floor is. Without the rule the patch is an object.
-TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
-  auto reported = [](double share) {
-    test::SyntheticSequence seq(55, 0.05);  // little noise: depth within a cm at 3-4 m
-    const test::SynthObject patch = addFloorWithSlidingPatch(&seq);
-    const test::SynthObject box = test::drivingBox(seq.rng(), 2, 80);
-    seq.addObject(box);
-    SegmentationParams sp = synthParams();
-    sp.report_surface_share = share;
-    const SeqRun run = runSequence(seq, {patch, box}, 20, sp);
-    std::set<int> gts;
-    for (const auto& [gt, ids] : run.votes) gts.insert(gt);
-    return gts;
-  };
-  const std::set<int> with = reported(0.6);
-  EXPECT_EQ(with.count(1), 0u) << "the sliding patch was reported";
-  EXPECT_EQ(with.count(2), 1u) << "the box on the floor was not";
-  EXPECT_EQ(reported(0).count(1), 1u) << "without the rule the patch is an object (the test means nothing otherwise)";
-}
-
-// The sliding patch again, but only 5 of its features have depth for the object tracker (the
-// segmentation had them all): too few to tell whether they lie on the surface, so it is not
-// reported (it waits for a frame with more, and is a static region in the end).
-TEST(ObjectTracker, ObjectWithTooFewPointsToTestTheSurfaceWaits) {
-  test::SyntheticSequence seq(55, 0.05);
-  addFloorWithSlidingPatch(&seq);
-  SegmentationParams sp = synthParams();
-  MotionSegmenter seg(sp);
-  ObjectTracker tracker(sp);
-  const StereoRig rig = test::devRig();
-  int reported_patch = 0;
-  for (int f = 0; f < 30; ++f) {
-    test::SynthFrame sf = seq.frame(f);
-    const SegmentationResult s = seg.segment(sf.frame, rig);
-    {
-      int kept = 0;
-      for (std::size_t i = 0; i < sf.frame.features.size(); ++i)
-        if (sf.gt_label[i] == 1 && ++kept > 5) sf.frame.features[i].depth = -1;
-    }
-    for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects) {
-      int on_patch = 0;
-      for (int i : o.features) on_patch += sf.gt_label[i] == 1;
-      reported_patch += 2 * on_patch > static_cast<int>(o.features.size());
-    }
-  }
-  EXPECT_EQ(reported_patch, 0) << "the patch was reported in frames where its surface could not be tested";
-}
-
-// A moving box whose motion clusters show up in two frames only (8 and 9, a burst; the
-// segmenter's other clusters of it are dropped) and which is gone from frame 10: it is
-// confirmed, its poses are found back to frame 0, but it is never seen a third time, so it is
-// not reported (report_min_seen_frames 3). Seen from then on, it is, with every pose before.
-TEST(ObjectTracker, ObjectSeenInTooFewFramesIsNotReported) {
-  auto run = [](int last_frame, int min_seen) {
-    test::SyntheticSequence seq(53, 0.3);
-    seq.addStatic(500);
-    test::SynthObject a = test::drivingBox(seq.rng(), 1, 80);
-    a.last_frame = last_frame;
-    seq.addObject(a);
-    SegmentationParams sp = synthParams();
-    sp.report_min_seen_frames = min_seen;
-    MotionSegmenter seg(sp);
-    ObjectTracker tracker(sp);
-    const StereoRig rig = test::devRig();
-    std::optional<std::pair<int, ObjectObservation>> first;
-    for (int f = 0; f < 16; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      SegmentationResult s = seg.segment(sf.frame, rig);
-      if (f < 8)  // before the burst, the box's clusters are not found
-        for (MotionCluster& c : s.clusters)
-          if (c.label > 0) c.features.clear();
-      for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
-        if (!first) first = std::make_pair(f, o);
-    }
-    return first;
-  };
-  EXPECT_FALSE(run(9, 3).has_value()) << "a burst of two sightings was reported";
-  const auto old_rule = run(9, 1);
-  ASSERT_TRUE(old_rule.has_value()) << "without the rule the burst is an object (the test means nothing otherwise)";
-  const auto seen = run(1 << 30, 3);
-  ASSERT_TRUE(seen.has_value());
-  EXPECT_GT(seen->first, old_rule->first) << "reported once seen in 3 frames";
-  ASSERT_FALSE(seen->second.earlier.empty());
-  EXPECT_EQ(seen->second.earlier.back().first + 1, static_cast<std::uint64_t>(seen->first)) << "with the poses held back";
-  EXPECT_LE(seen->second.earlier.front().first, 4u) << "and those found back before the confirmation";
-}
-
-// A slow box (3 mm per frame) whose motion is found from frame 20 on (clusters given here:
-// frame-to-frame it is within the noise), with its poses found back to frame ~0. At its first
-// sight it has moved less than report_min_motion_m from its first (back-filled) pose; it is
-// reported once it has, a few frames later. The frames it may be held count from its first
-// sight (counted from the back-filled first pose, it was a static region at once).
-TEST(ObjectTracker, SlowObjectFoundLateIsHeldFromItsFirstSight) {
-  test::SyntheticSequence seq(54, 0.3);
-  seq.addStatic(500);
-  const test::SynthObject a = movingBox(seq.rng(), 1, 80, 0.7, Eigen::Vector3d(0.5, 0.3, 5), Eigen::Vector3d(0.003, 0, 0));
-  seq.addObject(a);
-  const SegmentationParams sp = synthParams();
-  ASSERT_LT(20 * 0.003, sp.report_min_motion_m + 0.015);
-  MotionSegmenter seg(sp);
-  ObjectTracker tracker(sp);
-  const StereoRig rig = test::devRig();
-  int first = -1;
-  std::uint64_t earliest = 1000;
-  for (int f = 0; f < 40 && first < 0; ++f) {
-    const test::SynthFrame sf = seq.frame(f);
-    SegmentationResult s = seg.segment(sf.frame, rig);
-    for (MotionCluster& c : s.clusters)
-      c.features.erase(std::remove_if(c.features.begin(), c.features.end(), [&](int i) { return sf.gt_label[i] == 1; }),
-                       c.features.end());
-    if (f >= 20) {
-      MotionCluster c;
-      c.label = static_cast<int>(s.clusters.size());
-      c.T_cur_prev = seq.camera(f).inverse() * a.pose(f) * a.pose(f - 1).inverse() * seq.camera(f - 1);
-      for (std::size_t i = 0; i < sf.gt_label.size(); ++i)
-        if (sf.gt_label[i] == 1 && sf.frame.features[i].hasDepth()) {
-          c.features.push_back(static_cast<int>(i));
-          s.labels[i] = c.label;
-        }
-      s.clusters.push_back(c);
-    }
-    for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
-      if (o.first_sight) {
-        first = f;
-        if (!o.earlier.empty()) earliest = o.earlier.front().first;
-      }
-  }
-  ASSERT_GE(first, 0) << "the slow object was never reported";
-  EXPECT_GT(first, 21) << "reported before it moved far enough";
-  EXPECT_LE(earliest, 5u) << "without its poses from before its first sight";
 }
 
 // A new object whose motion is missed in one frame (a slow object's motion is found in
