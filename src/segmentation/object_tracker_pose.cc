@@ -222,14 +222,14 @@ double ObjectTracker::motionDisagreementPx(const TrackedFrame& frame, const Ster
   const std::optional<SE3> Wa = worldMotion(a), Wb = worldMotion(b);
   if (!Wa || !Wb) return -1;
   const double La = std::max(1, a.baseline_frames), Lb = std::max(1, b.baseline_frames), H = std::max(La, Lb);
-  const SE3 T_cw = frame.T_world_camera.inverse();
+  const SE3 T_cw = frame.T_world_camera.inverse(), Wa_inv = Wa->inverse(), Wb_inv = Wb->inverse();
   std::vector<double> e;
   for (int i : a.features) {
     const Feature& f = frame.features[i];
     if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
     const Eigen::Vector3d x = frame.T_world_camera * f.p_cur;
     // per-frame velocities of x under both motions; their difference over the longer baseline
-    const Eigen::Vector3d va = (x - Wa->inverse() * x) / La, vb = (x - Wb->inverse() * x) / Lb;
+    const Eigen::Vector3d va = (x - Wa_inv * x) / La, vb = (x - Wb_inv * x) / Lb;
     Eigen::Vector3d p, q;
     if (!projectStereoUvr(rig, T_cw * x, &p) || !projectStereoUvr(rig, T_cw * (x - H * (va - vb)), &q)) continue;
     e.push_back((p - q).head<2>().norm());
