@@ -57,6 +57,10 @@ class FeatureGrid {
 // (u, v) that `accept` takes: its index (-1: none), its distance and the second best one.
 struct NearestTwo {
   int index = -1, best = INT_MAX, second = INT_MAX;
+  // found, within max_hamming, and (ratio > 0) best <= ratio * second where there is a second
+  bool accepted(int max_hamming, double ratio) const {
+    return index >= 0 && best <= max_hamming && (ratio <= 0 || second == INT_MAX || best <= ratio * second);
+  }
 };
 template <class Accept>
 NearestTwo nearestTwo(const FeatureGrid& grid, const std::vector<Feature>& f, const cv::Mat& descriptors,
@@ -195,13 +199,12 @@ void Tracker::associateTemporal(const SE3& T_cur_prev, double radius, TrackedFra
                                                                params_.far_depth);
       Eigen::Vector3d uvr;
       if (!projectStereo(rig_, T_cur_prev * p_prev, &uvr)) continue;
-      const auto [bi, best, second] = nearestTwo(grid, cur, out->descriptors, prev_.descriptors.ptr<std::uint8_t>(j), uvr.x(),
+      const NearestTwo m = nearestTwo(grid, cur, out->descriptors, prev_.descriptors.ptr<std::uint8_t>(j), uvr.x(),
                                                  uvr.y(), r, [](const Feature&) { return true; });
-      if (bi < 0 || best > params_.temporal_max_hamming) continue;
-      if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
-      if (best < best_dist[bi]) {
-        best_dist[bi] = best;
-        best_prev[bi] = j;
+      if (!m.accepted(params_.temporal_max_hamming, params_.temporal_ratio)) continue;
+      if (m.best < best_dist[m.index]) {
+        best_dist[m.index] = m.best;
+        best_prev[m.index] = j;
       }
     }
   }
@@ -289,16 +292,15 @@ int Tracker::recoverTracks(const SE3& T_cw_pred, TrackedFrame* out) {
       Eigen::Vector3d uvr;
       if (!projectStereo(rig_, T_cw_pred * e.p_world, &uvr)) continue;
       const double disp = uvr.x() - uvr.z();
-      const auto [bi, best, second] =
+      const NearestTwo m =
           nearestTwo(grid, cur, out->descriptors, e.descriptor.data(), uvr.x(), uvr.y(), r, [&](const Feature& f) {
             // at the depth the track had (not an occluder in front of its point, nor the background behind)
             return !f.has_prev && f.u_right >= 0 && std::abs(f.kp.pt.x - f.u_right - disp) <= 1.0 + 0.1 * disp;
           });
-      if (bi < 0 || best > params_.temporal_max_hamming) continue;
-      if (params_.temporal_ratio > 0 && second != INT_MAX && best > params_.temporal_ratio * second) continue;
-      if (best < best_dist[bi]) {
-        best_dist[bi] = best;
-        best_e[bi] = k;
+      if (!m.accepted(params_.temporal_max_hamming, params_.temporal_ratio)) continue;
+      if (m.best < best_dist[m.index]) {
+        best_dist[m.index] = m.best;
+        best_e[m.index] = k;
       }
     }
     std::vector<char> used(ended_.size(), 0);
@@ -390,16 +392,15 @@ int Tracker::searchLocalMap(const SE3& T_cw, TrackedFrame* out) {
     Eigen::Vector3d uvr;
     if (!projectStereo(rig_, T_cw * mp.p_world, &uvr)) continue;
     if (uvr.x() < 0 || uvr.y() < 0 || uvr.x() >= rig_.width || uvr.y() >= rig_.height) continue;
-    const auto [bi, best, second] =
+    const NearestTwo m =
         nearestTwo(grid, cur, out->descriptors, mp.descriptor.data(), uvr.x(), uvr.y(), r, [&](const Feature& f) {
           // not already on a track with a map point; at about the point's disparity
           return !f.has_prev && !map_.count(f.track_id) && (f.u_right < 0 || std::abs(f.u_right - uvr.z()) <= 2 * r);
         });
-    if (bi < 0 || best > params_.map_max_hamming) continue;
-    if (second != INT_MAX && best > 0.9 * second) continue;
-    if (best < best_dist[bi]) {
-      best_dist[bi] = best;
-      best_id[bi] = id;
+    if (!m.accepted(params_.map_max_hamming, 0.9)) continue;
+    if (m.best < best_dist[m.index]) {
+      best_dist[m.index] = m.best;
+      best_id[m.index] = id;
     }
   }
   int n = 0;

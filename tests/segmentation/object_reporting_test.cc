@@ -83,15 +83,7 @@ TEST(ObjectTracker, ObjectIsReportedOnceItsPosesSpanEnoughFrames) {
     addStaticAndBox(&seq, 4);
     SegmentationParams sp = synthParams();
     sp.report_min_frames = min_frames;
-    MotionSegmenter seg(sp);
-    ObjectTracker tracker(sp);
-    const StereoRig rig = test::devRig();
-    for (int f = 0; f < 20; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
-        if (o.first_sight) return std::make_pair(f, o);
-    }
-    return std::make_pair(-1, ObjectObservation{});
+    return firstReport(seq, sp, 20).value_or(std::make_pair(-1, ObjectObservation{}));
   };
   const auto [f1, o1] = first_report(1);
   const auto [f8, o8] = first_report(8);

@@ -139,17 +139,9 @@ TEST(ObjectTracker, EarlierPosesReachBackBeyondTheLifeOfTheTracks) {
     sp.confirm_frames = 10;  // confirmed late
     sp.report_min_seen_frames = 1;  // reported at the confirmation: its back-fill is the whole history
     sp.backfill_grow_radius_px = radius;
-    MotionSegmenter seg(sp);
-    ObjectTracker tracker(sp);
-    const StereoRig rig = test::devRig();
-    std::optional<ObjectObservation> first;
-    for (int f = 0; f < 25 && !first; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
-      for (const ObjectObservation& o : r.objects)
-        if (o.first_sight) first = o;
-    }
-    ASSERT_TRUE(first) << "the object was never confirmed";
+    const auto report = firstReport(seq, sp, 25);
+    ASSERT_TRUE(report) << "the object was never confirmed";
+    const ObjectObservation* first = &report->second;
     ASSERT_FALSE(first->earlier.empty());
     const std::uint64_t now = first->earlier.back().first + 1;
     ASSERT_GE(now, 10u);
@@ -183,15 +175,9 @@ TEST(ObjectTracker, EarlierPosesNeedEnoughTrackedPoints) {
     sp.report_min_frames = 1;
     sp.report_min_motion_m = 0;
     sp.backfill_min_features = min_features;
-    MotionSegmenter seg(sp);
-    ObjectTracker tracker(sp);
-    const StereoRig rig = test::devRig();
-    for (int f = 0; f < 20; ++f) {
-      const test::SynthFrame sf = seq.frame(f);
-      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
-        if (o.first_sight) return o.earlier.empty() ? std::optional<std::uint64_t>{} : o.earlier.front().first;
-    }
-    return std::nullopt;
+    const auto report = firstReport(seq, sp, 20);
+    if (!report || report->second.earlier.empty()) return std::nullopt;
+    return report->second.earlier.front().first;
   };
   const std::optional<std::uint64_t> dflt = earliest(SegmentationParams().backfill_min_features);
   ASSERT_TRUE(dflt.has_value()) << "no earlier poses with the default";

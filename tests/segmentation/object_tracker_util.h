@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <utility>
@@ -101,6 +102,21 @@ inline SeqRun runSequence(test::SyntheticSequence& seq, const std::vector<test::
     }
   }
   return run;
+}
+
+// Runs segmentation + object tracking over the first n_frames frames and returns the first
+// object reported (its frame and observation), if any.
+inline std::optional<std::pair<int, ObjectObservation>> firstReport(test::SyntheticSequence& seq, const SegmentationParams& sp,
+                                                                    int n_frames) {
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  for (int f = 0; f < n_frames; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects)
+      if (o.first_sight) return std::make_pair(f, o);
+  }
+  return std::nullopt;
 }
 
 }  // namespace dymslam::ottest
