@@ -79,7 +79,8 @@ LocalBundleAdjuster::LocalBundleAdjuster(const StereoRig& rig, BaParams params)
     : rig_(rig), params_(std::move(params)) {}
 
 BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool>* abort, MapCommit* commit,
-                                    const std::vector<MotionPrior>* priors) const {
+                                    const std::vector<MotionPrior>* priors,
+                                    const std::vector<RelativePosePrior>* relative) const {
   const Clock::time_point t0 = Clock::now();
   BaResult r;
   const PinholeStereo cam{rig_.fx, rig_.fy, rig_.cx, rig_.cy, rig_.bf()};
@@ -197,6 +198,19 @@ BaResult LocalBundleAdjuster::solve(const MapSnapshot& w, const std::atomic<bool
             mapping_internal::makeMotionPriorCost(mp.A_a, mp.A_b, mp.A_c, mp.sigma_rot_rad, mp.sigma_trans_m), nullptr,
             poses[idx[0]].data(), poses[idx[1]].data(), poses[idx[2]].data());
         for (int pi : idx) {
+          if (!problem.HasManifold(poses[pi].data())) problem.SetManifold(poses[pi].data(), &manifold);
+          pose_used[pi] = true;
+        }
+      }
+    }
+    if (relative) {
+      for (const RelativePosePrior& rp : *relative) {
+        const auto ia = kf_index.find(rp.a), ib = kf_index.find(rp.b);
+        if (ia == kf_index.end() || ib == kf_index.end()) continue;
+        if (!(rp.sigma_rot_rad > 0) || !(rp.sigma_trans_m > 0)) continue;
+        problem.AddResidualBlock(mapping_internal::makeRelativePoseCost(rp.Z_ab, rp.sigma_rot_rad, rp.sigma_trans_m),
+                                 nullptr, poses[ia->second].data(), poses[ib->second].data());
+        for (int pi : {ia->second, ib->second}) {
           if (!problem.HasManifold(poses[pi].data())) problem.SetManifold(poses[pi].data(), &manifold);
           pose_used[pi] = true;
         }

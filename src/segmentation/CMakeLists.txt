@@ -10,5 +10,6 @@ add_library(dymslam_segmentation
   object_tracker_pose.cc
   object_tracker_backfill.cc
   object_tracker_merge.cc
+  object_photometric.cc
 )
-target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping)
+target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping dymslam_tracking opencv_calib3d opencv_imgproc)

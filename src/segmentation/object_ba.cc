@@ -74,9 +74,22 @@ ObjectBaStats adjustObjectWindow(const StereoRig& rig, std::deque<ObjectWindowFr
       mp.sigma_trans_m = opt.prior_trans_m;
       priors.push_back(mp);
     }
+  std::vector<RelativePosePrior> measured;
+  if (opt.motion_rot_rad > 0 && opt.motion_trans_m > 0)
+    for (std::size_t k = 1; k < window->size(); ++k) {
+      const ObjectWindowFrame &a = (*window)[k - 1], &b = (*window)[k];
+      if (!b.has_motion || b.index != a.index + 1) continue;
+      RelativePosePrior rp;
+      rp.a = KeyframeId(static_cast<std::int64_t>(k - 1));
+      rp.b = KeyframeId(static_cast<std::int64_t>(k));
+      rp.Z_ab = b.T_prev_this;
+      rp.sigma_rot_rad = opt.motion_rot_rad;
+      rp.sigma_trans_m = opt.motion_trans_m;
+      measured.push_back(rp);
+    }
   LocalBundleAdjuster ba(rig, bp);
   MapCommit commit;
-  const BaResult r = ba.solve(snap, nullptr, &commit, &priors);
+  const BaResult r = ba.solve(snap, nullptr, &commit, &priors, &measured);
   st.ran = true;
   st.frames = static_cast<int>(window->size());
   st.points = r.points_optimised;

@@ -25,6 +25,7 @@ void ObjectTracker::reset() {
   objects_.clear();
   candidates_.clear();
   camera_poses_.clear();
+  images_.clear();
   track_history_.clear();
   has_prev_ = false;
 }
@@ -144,6 +145,14 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
                                  : 0.0;
       const double score = d_ratio * d_ratio + v_ratio * v_ratio;
       if (d_ratio >= 1.0 || v_ratio > 1.0 || score > 1.0 || score >= best_score) continue;
+      // Seen a moment ago: a cluster that visibly moves must move about as the object did at
+      // its points, or at least much more like it than like the static world (a turning
+      // object next to a stopped one has a centroid that agrees with it too).
+      if (gap <= 2) {
+        double d_static = -1;
+        const double d_obj = objectMotionDisagreementPx(frame, rig, mc, objects_[k], &d_static);
+        if (d_static > params_.inlier_threshold_px && d_obj > params_.inlier_threshold_px && d_obj > 0.5 * d_static) continue;
+      }
       // Lost for longer than persistence bridges: nearness alone could hand the id to another
       // object moving nearby; enough of the cluster's descriptors must be found in its points
       // (fewer where it is both near the prediction and moving as the object did: it shows
@@ -300,6 +309,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       for (int i : before)  // cluster features the gate removed do not keep the label
         if (!stays[i] && out.feature_labels[i] == obj.id) out.feature_labels[i] = -1;
     }
+    if (params_.photometric_pose && consecutive) refinePhotometric(&obj, frame, feats, T_co_prev, rig);
     for (int i : feats) claimed[i] = 1;
     std::sort(feats.begin(), feats.end());
     for (int i : feats) out.feature_labels[i] = obj.id;
@@ -418,6 +428,11 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   history_ = std::move(kept);
   has_prev_ = true;
   prev_index_ = frame.index;
+  if (params_.photometric_pose) {
+    images_[frame.index] = {frame.left_gray, frame.right_gray};
+    const int keep = std::max({1, params_.photometric_view_gap, params_.photometric_backfill ? params_.backfill_frames + 1 : 0});
+    while (static_cast<int>(images_.size()) > keep) images_.erase(images_.begin());
+  }
   camera_poses_[frame.index] = frame.T_world_camera;
   recordTracks(frame);
   while (camera_poses_.size() > static_cast<std::size_t>(std::max(40, params_.backfill_frames + 2))) camera_poses_.erase(camera_poses_.begin());

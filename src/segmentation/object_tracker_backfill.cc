@@ -6,6 +6,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "dymslam/segmentation/object_photometric.h"
 #include "dymslam/segmentation/object_tracker.h"
 #include "dymslam/segmentation/rigid_motion.h"
 
@@ -92,6 +93,14 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
   }
   std::map<std::uint64_t, SE3> T_co_at{{frame.index, obj.T_co}};  // camera <- object where known
   SE3 T_next = obj.T_co, T_wo_next = obj.T_wo;
+  std::vector<cv::Point2f> next_pts;  // the object's points in the frame after j (image, disparity)
+  std::vector<float> next_disp;
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || f.u_right < 0) continue;
+    next_pts.push_back(f.kp.pt);
+    next_disp.push_back(f.kp.pt.x - f.u_right);
+  }
   for (std::uint64_t back = 1; back <= reach; ++back) {
     const std::uint64_t j = frame.index - back;
     if (last_seen && j <= *last_seen) break;
@@ -119,10 +128,17 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
     SE3 T = T_next;  // camera j <- object, from the next frame's pose
     const std::vector<std::size_t> fit =
         refineAndFit(rig, src, obs, params_.object_huber_px, params_.object_fit_px, params_.disparity_weight, &T);
-    const SE3 T_wo = cam->second * T;
     if (fit.size() < min_features || fit.size() < 0.6 * src.size() || !T.matrix().allFinite() ||
-        (T_wo.translation() - T_wo_next.translation()).norm() > params_.max_jump_m)
+        ((cam->second * T).translation() - T_wo_next.translation()).norm() > params_.max_jump_m)
       break;
+    if (params_.photometric_pose && params_.photometric_backfill) refineEarlierPhotometric(j, rig, next_pts, next_disp, T_next, &T);
+    next_pts.clear();
+    next_disp.clear();
+    for (std::size_t k : fit) {
+      next_pts.emplace_back(static_cast<float>(obs[k].x()), static_cast<float>(obs[k].y()));
+      next_disp.push_back(static_cast<float>(obs[k].x() - obs[k].z()));
+    }
+    const SE3 T_wo = cam->second * T;
     out.emplace_back(j, T_wo);
     T_co_at[j] = T;
     T_next = T;
@@ -163,6 +179,21 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
   }
   std::reverse(out.begin(), out.end());
   return out;
+}
+
+void ObjectTracker::refineEarlierPhotometric(std::uint64_t j, const StereoRig& rig, const std::vector<cv::Point2f>& pts_next,
+                                             const std::vector<float>& disp_next, const SE3& T_co_next, SE3* T_co) const {
+  const Images *at_j = imagesAt(j), *at_next = imagesAt(j + 1);
+  const auto cam_j = camera_poses_.find(j), cam_next = camera_poses_.find(j + 1);
+  if (!at_j || !at_next || at_next->right.empty() || cam_j == camera_poses_.end() || cam_next == camera_poses_.end() ||
+      pts_next.size() < 5)
+    return;
+  const SE3 T_static = cam_j->second.inverse() * cam_next->second;
+  const ObjectAlignResult r = alignObjectPhotometric(at_j->left, at_next->left, at_next->right, rig, pts_next, disp_next,
+                                                     T_static, *T_co * T_co_next.inverse());
+  if (!r.ok) return;
+  const SE3 T = r.T_prev_cur * T_co_next;
+  if ((T.translation() - T_co->translation()).norm() <= params_.max_jump_m) *T_co = T;
 }
 
 }  // namespace dymslam

@@ -7,6 +7,7 @@
 #include "dymslam/segmentation/object_ba.h"
 #include "dymslam/segmentation/object_matching.h"
 #include "dymslam/segmentation/object_tracker.h"
+#include "dymslam/segmentation/object_photometric.h"
 #include "dymslam/segmentation/rigid_motion.h"
 
 namespace dymslam {
@@ -153,6 +154,10 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   wf.index = frame.index;
   wf.T_object_camera = obj->T_co.inverse();
   wf.T_world_camera = frame.T_world_camera;
+  if (obj->photo_motion && obj->photo_motion->first == frame.index) {
+    wf.has_motion = true;
+    wf.T_prev_this = obj->photo_motion->second;
+  }
   for (int i : feats) {
     const Feature& f = frame.features[i];
     if (f.track_id < 0 || !f.hasDepth() || f.u_right < 0 || !obj->points.count(f.track_id)) continue;
@@ -172,6 +177,8 @@ std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFra
   opt.prior_rot_rad = params_.motion_prior_rot_deg * M_PI / 180.0;
   opt.prior_trans_m = params_.motion_prior_trans_m;
   opt.disparity_weight = params_.disparity_weight;
+  opt.motion_rot_rad = params_.photometric_sigma_rot_deg * M_PI / 180.0;
+  opt.motion_trans_m = params_.photometric_sigma_trans_m;
   const ObjectBaStats st = adjustObjectWindow(rig, &obj->window, &obj->points, opt);
   if (!st.ran || st.rejected) return {};
   obj->T_co = obj->window.back().T_object_camera.inverse();
@@ -210,21 +217,19 @@ std::optional<Eigen::Vector3d> ObjectTracker::clusterVelocity(const TrackedFrame
   return Eigen::Vector3d((frame.T_world_camera * c - then) / static_cast<double>(L));
 }
 
-double ObjectTracker::motionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& a,
-                                           const MotionCluster& b) const {
-  // world motion of a cluster over its baseline (the velocity of a point x: per frame)
-  const auto worldMotion = [&](const MotionCluster& mc) -> std::optional<SE3> {
-    const std::uint64_t L = static_cast<std::uint64_t>(std::max(1, mc.baseline_frames));
-    const auto it = L > frame.index ? camera_poses_.end() : camera_poses_.find(frame.index - L);
-    if (it == camera_poses_.end()) return std::nullopt;
-    return SE3(frame.T_world_camera * mc.T_cur_prev * it->second.inverse());  // world(t-L) -> world(t)
-  };
-  const std::optional<SE3> Wa = worldMotion(a), Wb = worldMotion(b);
-  if (!Wa || !Wb) return -1;
-  const double La = std::max(1, a.baseline_frames), Lb = std::max(1, b.baseline_frames), H = std::max(La, Lb);
-  const SE3 T_cw = frame.T_world_camera.inverse(), Wa_inv = Wa->inverse(), Wb_inv = Wb->inverse();
+std::optional<SE3> ObjectTracker::clusterWorldMotion(const TrackedFrame& frame, const MotionCluster& mc) const {
+  const std::uint64_t L = static_cast<std::uint64_t>(std::max(1, mc.baseline_frames));
+  const auto it = L > frame.index ? camera_poses_.end() : camera_poses_.find(frame.index - L);
+  if (it == camera_poses_.end()) return std::nullopt;
+  return SE3(frame.T_world_camera * mc.T_cur_prev * it->second.inverse());  // world(t-L) -> world(t)
+}
+
+double ObjectTracker::disagreementPx(const TrackedFrame& frame, const StereoRig& rig, const std::vector<int>& feats,
+                                     const SE3& Wa, double La, const SE3& Wb, double Lb) const {
+  const double H = std::max(La, Lb);
+  const SE3 T_cw = frame.T_world_camera.inverse(), Wa_inv = Wa.inverse(), Wb_inv = Wb.inverse();
   std::vector<double> e;
-  for (int i : a.features) {
+  for (int i : feats) {
     const Feature& f = frame.features[i];
     if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
     const Eigen::Vector3d x = frame.T_world_camera * f.p_cur;
@@ -237,6 +242,31 @@ double ObjectTracker::motionDisagreementPx(const TrackedFrame& frame, const Ster
   if (e.empty()) return -1;
   std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
   return e[e.size() / 2];
+}
+
+double ObjectTracker::motionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& a,
+                                           const MotionCluster& b) const {
+  const std::optional<SE3> Wa = clusterWorldMotion(frame, a), Wb = clusterWorldMotion(frame, b);
+  if (!Wa || !Wb) return -1;
+  return disagreementPx(frame, rig, a.features, *Wa, std::max(1, a.baseline_frames), *Wb, std::max(1, b.baseline_frames));
+}
+
+double ObjectTracker::objectMotionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& mc,
+                                                 const ObjectState& obj, double* static_distance) const {
+  const std::optional<SE3> Wc = clusterWorldMotion(frame, mc);
+  if (!Wc || obj.c_history.size() < 2) return -1;
+  // the object's own world motion over its last poses (up to the cluster's baseline)
+  const std::size_t n = obj.c_history.size();
+  const auto& [i1, T1] = obj.c_history[n - 1];
+  // (over 3 frames at least: one frame's motion is noisy)
+  const std::size_t back = std::min<std::size_t>(n - 1, static_cast<std::size_t>(std::max(3, mc.baseline_frames)));
+  const auto& [i0, T0] = obj.c_history[n - 1 - back];
+  if (i1 <= i0) return -1;
+  const double d_obj = disagreementPx(frame, rig, mc.features, *Wc, std::max(1, mc.baseline_frames), T1 * T0.inverse(),
+                                      static_cast<double>(i1 - i0));
+  if (static_distance) *static_distance = disagreementPx(frame, rig, mc.features, *Wc, std::max(1, mc.baseline_frames),
+                                                         SE3::Identity(), 1.0);
+  return d_obj;
 }
 
 void ObjectTracker::initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats) {
@@ -388,6 +418,66 @@ std::vector<int> ObjectTracker::updatePose(ObjectState* obj, const TrackedFrame&
   obj->T_co = T;
   obj->T_wo = frame.T_world_camera * T;
   return fit;
+}
+
+const ObjectTracker::Images* ObjectTracker::imagesAt(std::uint64_t index) const {
+  const auto it = images_.find(index);
+  return it == images_.end() || it->second.left.empty() ? nullptr : &it->second;
+}
+
+void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
+                                      const SE3& T_co_prev, const StereoRig& rig) const {
+  const auto cam_prev = camera_poses_.find(prev_index_);
+  const Images* prev = imagesAt(prev_index_);
+  if (cam_prev == camera_poses_.end() || !prev) return;
+  std::vector<cv::Point2f> pts;
+  std::vector<float> disp;
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || f.u_right < 0) continue;
+    pts.push_back(f.kp.pt);
+    disp.push_back(f.kp.pt.x - f.u_right);
+  }
+  if (pts.size() < 5) return;
+  const SE3 T_static = cam_prev->second.inverse() * frame.T_world_camera;
+  const SE3 T_start = T_co_prev * obj->T_co.inverse();
+  ObjectAlignOptions opt;
+  // an earlier view, where the object's motion and the static world's are further apart
+  std::vector<AlignView> views;
+  if (params_.photometric_view_gap >= 2 && frame.index >= static_cast<std::uint64_t>(params_.photometric_view_gap)) {
+    const std::uint64_t k = frame.index - static_cast<std::uint64_t>(params_.photometric_view_gap);
+    const auto cam_k = camera_poses_.find(k);
+    const auto obj_k = std::find_if(obj->T_co_history.begin(), obj->T_co_history.end(), [&](const auto& e) { return e.first == k; });
+    const Images* at_k = imagesAt(k);
+    if (cam_k != camera_poses_.end() && obj_k != obj->T_co_history.end() && at_k) {
+      AlignView v;
+      v.gray = at_k->left;
+      v.T_view_cur_static = cam_k->second.inverse() * frame.T_world_camera;
+      v.T_view_prev_object = obj_k->second * T_co_prev.inverse();
+      views.push_back(std::move(v));
+    }
+  }
+  const ObjectAlignResult r = alignObjectPhotometric(prev->left, frame.left_gray, frame.right_gray, rig, pts, disp,
+                                                     T_static, T_start, opt, views);
+  const SE3 T_co = r.T_prev_cur.inverse() * T_co_prev;
+  if (!r.ok) return;
+  if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
+  // The object's stored points seen in this frame must fit it about as well as they fit the
+  // feature-based pose (the region may take in another object next to it).
+  int fit_features = 0, fit_photo = 0;
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    const auto p = obj->points.find(f.track_id);
+    if (p == obj->points.end() || f.u_right < 0) continue;
+    const Eigen::Vector3d z(f.kp.pt.x, f.kp.pt.y, f.u_right);
+    Eigen::Vector3d a, b;
+    if (projectStereoUvr(rig, obj->T_co * p->second.p_obj, &a) && (a - z).norm() <= params_.object_fit_px) ++fit_features;
+    if (projectStereoUvr(rig, T_co * p->second.p_obj, &b) && (b - z).norm() <= params_.object_fit_px) ++fit_photo;
+  }
+  if (fit_photo < params_.photometric_min_fit_share * fit_features) return;
+  obj->T_co = T_co;
+  obj->T_wo = frame.T_world_camera * T_co;
+  obj->photo_motion = std::make_pair(frame.index, r.T_prev_cur);
 }
 
 }  // namespace dymslam

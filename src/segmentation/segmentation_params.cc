@@ -65,6 +65,12 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("depth_gate_m", &depth_gate_m);
   r.readInt("object_ba_iterations", &object_ba_iterations);
   r.readDouble("rotation_smoothing", &rotation_smoothing);
+  r.readBool("photometric_pose", &photometric_pose);
+  r.readInt("photometric_view_gap", &photometric_view_gap);
+  r.readBool("photometric_backfill", &photometric_backfill);
+  r.readDouble("photometric_min_fit_share", &photometric_min_fit_share);
+  r.readDouble("photometric_sigma_rot_deg", &photometric_sigma_rot_deg);
+  r.readDouble("photometric_sigma_trans_m", &photometric_sigma_trans_m);
   r.readDouble("disparity_weight", &disparity_weight);
   r.readDouble("motion_prior_rot_deg", &motion_prior_rot_deg);
   r.readDouble("motion_prior_trans_m", &motion_prior_trans_m);
@@ -150,6 +156,11 @@ Status SegmentationParams::check() const {
   need(fin(disparity_weight) && disparity_weight >= 0 && disparity_weight <= 100, "Segmentation.disparity_weight must be in [0, 100]");
   need(fin(motion_prior_rot_deg) && motion_prior_rot_deg >= 0, "Segmentation.motion_prior_rot_deg must be >= 0 (0: none)");
   need(fin(motion_prior_trans_m) && motion_prior_trans_m >= 0, "Segmentation.motion_prior_trans_m must be >= 0 (0: none)");
+  need(fin(photometric_sigma_rot_deg) && photometric_sigma_rot_deg >= 0, "Segmentation.photometric_sigma_rot_deg must be >= 0");
+  need(fin(photometric_sigma_trans_m) && photometric_sigma_trans_m >= 0, "Segmentation.photometric_sigma_trans_m must be >= 0");
+  need(fin(photometric_min_fit_share) && photometric_min_fit_share >= 0 && photometric_min_fit_share <= 1,
+       "Segmentation.photometric_min_fit_share must be in [0, 1]");
+  need(photometric_view_gap >= 0 && photometric_view_gap <= 10, "Segmentation.photometric_view_gap must be in [0, 10]");
   need(fin(rotation_smoothing) && rotation_smoothing >= 0 && rotation_smoothing < 1,
        "Segmentation.rotation_smoothing must be in [0, 1)");
   need(fin(max_jump_m) && max_jump_m > 0, "Segmentation.max_jump_m must be > 0");

@@ -1,4 +1,5 @@
 add_library(dymslam_tracking
+  direct_alignment.cc
   features.cc
   pose_solver.cc
   stereo_matcher.cc

@@ -153,7 +153,7 @@ void Tracker::focusBoxes(std::vector<cv::Rect>* left, std::vector<cv::Rect>* rig
 void Tracker::extractAndMatchStereo(const cv::Mat& left, const cv::Mat& right, TrackedFrame* out) {
   std::vector<cv::KeyPoint> kl, kr;
   cv::Mat dl, dr;
-  cv::Mat right_gray;
+  cv::Mat& right_gray = out->right_gray;
   {
     ScopedTimer t(profiler_, "track.features");
     out->left_gray = toGray(left);

@@ -73,11 +73,14 @@ struct WindowErrors {
   double rot_deg = 0, pos_m = 0;
 };
 
-WindowErrors windowErrors(const ObjectBaOptions& o) {
+// measured: every frame also carries its motion from the frame before (has_motion) as direct
+// alignment measures it, with 0.3 deg of noise about a random axis.
+WindowErrors windowErrors(const ObjectBaOptions& o, bool measured = false) {
   const StereoRig rig = test::devRig();
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
-  std::normal_distribution<double> jitter(0, 0.035);
+  std::normal_distribution<double> jitter(0, 0.035), motion_noise(0, 0.3 * M_PI / 180.0);
+  std::mt19937 motion_rng(13);  // its own draws: the rest of the scene is the same either way
   WindowErrors e;
   const int trials = 30;
   for (int t = 0; t < trials; ++t) {
@@ -85,6 +88,7 @@ WindowErrors windowErrors(const ObjectBaOptions& o) {
     for (int i = 0; i < 25; ++i) truth.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)));
     std::deque<ObjectWindowFrame> window;
     std::vector<SE3> T_wo;
+    SE3 T_co_before = SE3::Identity();
     for (int k = 0; k < 8; ++k) {
       const SE3 T_wc = test::makePose(0.01 * k, Eigen::Vector3d(0.05 * k, 0, 0.1 * k));
       T_wo.push_back(test::makePose(0.05 * k, Eigen::Vector3d(0.3 + 0.04 * k, 0.1, 3.0 + 0.1 * k)));
@@ -96,6 +100,13 @@ WindowErrors windowErrors(const ObjectBaOptions& o) {
       f.T_object_camera = T_oc;
       const SE3 T_co = T_wc.inverse() * T_wo.back();
       for (int i = 0; i < 25; ++i) f.obs.emplace_back(i, measure(rig, T_co * truth[i], rng));
+      if (measured && k > 0) {
+        f.has_motion = true;
+        f.T_prev_this = T_co_before * T_co.inverse();
+        const Eigen::Vector3d axis = Eigen::Vector3d(u(motion_rng), u(motion_rng), u(motion_rng)).normalized();
+        f.T_prev_this.linear() = Eigen::AngleAxisd(motion_noise(motion_rng), axis).toRotationMatrix() * f.T_prev_this.linear();
+      }
+      T_co_before = T_co;
       window.push_back(f);
     }
     ObjectPoints pts;
@@ -126,6 +137,27 @@ TEST(ObjectBa, DisparityWeightAndMotionPriorSteadyTheNewestPose) {
   EXPECT_LT(b.pos_m, 0.5 * a.pos_m);
   EXPECT_LT(b.rot_deg, a.rot_deg);
   EXPECT_LT(c.rot_deg, b.rot_deg);
+}
+
+
+TEST(ObjectBa, MeasuredMotionsHoldTheTurn) {
+  // The frame-to-frame motions of direct image alignment (0.3 deg noise each; the newest pose
+  // is seven of them from the fixed oldest frame) steady the rotation the feature points leave
+  // loose; with no sigma they are not used.
+  ObjectBaOptions prior;
+  prior.max_iterations = 10;
+  prior.disparity_weight = 5;
+  prior.prior_rot_rad = 2.0 * M_PI / 180.0;
+  prior.prior_trans_m = 0.02;
+  ObjectBaOptions measured = prior;
+  measured.motion_rot_rad = 0.6 * M_PI / 180.0;
+  measured.motion_trans_m = 0.05;
+  const WindowErrors a = windowErrors(prior, true), b = windowErrors(measured, true), c = windowErrors(prior);
+  std::printf("newest pose: prior only %.2f deg %.1f cm; with measured motions %.2f deg %.1f cm\n", a.rot_deg,
+              100 * a.pos_m, b.rot_deg, 100 * b.pos_m);
+  EXPECT_DOUBLE_EQ(a.rot_deg, c.rot_deg);  // has_motion without a sigma changes nothing
+  EXPECT_LT(b.rot_deg, 0.8 * a.rot_deg);
+  EXPECT_LT(b.pos_m, 1.2 * a.pos_m);
 }
 
 }  // namespace

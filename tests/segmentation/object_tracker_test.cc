@@ -451,6 +451,47 @@ TEST(ObjectTracker, TurningObjectNextToADrivingOneIsNotItsFragment) {
   EXPECT_LE(labelled[2][id_a], 5) << "the turning box's features were given the driving box's id";
 }
 
+// A box drives and stops; next to it a box turning in place comes into view. Both centroids
+// stand still: the stopped box has no motion cluster of its own (it is "lost"), and without the
+// motion check of a lost object seen a moment ago the turning box's clusters took its id.
+TEST(ObjectTracker, TurningObjectDoesNotTakeTheIdOfAStoppedOneNextToIt) {
+  test::SyntheticSequence seq(61, 0.3);
+  seq.addStatic(500);
+  test::SynthObject a = movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(-0.2, 0.2, 5), Eigen::Vector3d(0.03, 0, 0));
+  a.stop_frame = 4;
+  test::SynthObject b = movingBox(seq.rng(), 2, 80, 0.6, Eigen::Vector3d(0.6, 0.2, 5), Eigen::Vector3d::Zero());
+  b.yaw_rate = 0.3;
+  b.first_frame = 14;  // it comes into view with the other box stopped
+  b.track_life = 4;    // its tracks are short (a turning surface): they seldom vote for it
+  seq.addObject(a);
+  seq.addObject(b);
+  SegmentationParams sp = synthParams();
+  sp.report_min_motion_m = 0;
+  sp.grow_radius_px = 0;  // (growth is not what is tested here)
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  std::map<int, std::map<int, int>> labelled;  // gt id -> est id -> features, over the run
+  for (int f = 0; f < 30; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+    for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
+      if (sf.gt_label[i] > 0 && r.feature_labels[i] > 0) ++labelled[sf.gt_label[i]][r.feature_labels[i]];
+  }
+  ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
+  ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
+  const auto majority = [](const std::map<int, int>& v) {
+    return std::max_element(v.begin(), v.end(), [](const auto& x, const auto& y) { return x.second < y.second; })->first;
+  };
+  const int id_a = majority(labelled[1]);
+  int all = 0;
+  for (const auto& [id, n] : labelled[2]) all += n;
+  std::printf("turning box features: %d of %d with the stopped box's id\n", labelled[2][id_a], all);
+  // (without the check: 273 of 465; a few still go to it where the stopped box was not seen
+  // in the last two frames)
+  EXPECT_LE(labelled[2][id_a], 0.1 * all) << "the turning box's features were given the stopped box's id";
+}
+
 TEST(ObjectTracker, PartMovingWithAnObjectJoinsIt) {
   auto run = [](double duplicate_max_px) {
     test::SyntheticSequence seq(53, 0.3);

@@ -4,6 +4,8 @@
 // tracks like the tracking front-end does.
 #pragma once
 
+#include <algorithm>
+
 #include <cmath>
 #include <map>
 #include <random>
@@ -37,9 +39,10 @@ struct SynthObject {
                                          // occlusion (it shows another side: other descriptors)
   double jitter_m = 0;                   // shifted along world x by +jitter / -jitter in alternate frames
   int track_life = 0;                    // > 0: each point's track ends after this many frames and a new one starts
+  int stop_frame = -1;                   // >= 0: it drives (velocity) up to this frame and stands after
   SE3 pose(int f) const {
     SE3 T = T_wo0;
-    T.translation() += velocity * f;
+    T.translation() += velocity * (stop_frame >= 0 ? std::min(f, stop_frame) : f);
     T.translation().x() += f % 2 ? jitter_m : -jitter_m;
     T.linear() = T_wo0.linear() * Eigen::AngleAxisd(yaw_rate * f, Eigen::Vector3d::UnitY()).toRotationMatrix();
     return T;

@@ -12,6 +12,7 @@
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
 #include "dymslam/dense/slic.h"
+#include "dymslam/tracking/direct_alignment.h"  // motionCheckImage, refineMotionPhotometric
 
 namespace dymslam {
 
@@ -32,9 +33,6 @@ struct MotionCheckOptions {
   double min_gain = 3.0;     // ... and lower by at least this many grey levels
 };
 
-// Grey image for the check (CV_32F, lightly smoothed) from a BGR or grey image.
-cv::Mat motionCheckImage(const cv::Mat& image);
-
 // costs[s][m]: the mean truncated |I_cur(p) - I_prev(warp_m(p))| (bilinear) over superpixel s's
 // sampled pixels with depth that land inside the earlier image; -1 when fewer than
 // min_pixels land. grey images from motionCheckImage; depth CV_32F metres (0 = none).
@@ -42,25 +40,6 @@ std::vector<std::vector<float>> superpixelWarpCosts(const Superpixels& sp, const
                                                     const cv::Mat& depth, const cv::Mat& grey_prev,
                                                     const StereoRig& rig, const std::vector<MotionModelWarp>& models,
                                                     const MotionCheckOptions& opt);
-
-struct PhotometricRefineOptions {
-  int stride = 2;             // every n-th pixel of the mask in x and y
-  int iterations = 8;         // Gauss-Newton steps per level
-  double coarse_sigma = 2.5;  // first a level blurred this much (px, 0: none), then the images as given
-  double huber = 10.0;        // grey levels
-  double max_shift_px = 4.0;  // the refined motion may move the pixels this far (mean) from where
-                              // the start put them; else the start is kept
-  int min_pixels = 50;
-};
-
-// Refines a motion T_prev_cur (current camera frame -> earlier camera frame) by direct image
-// alignment of the pixels in `mask` (CV_8U) with depth: Gauss-Newton on the Huber-weighted
-// grey-level differences I_prev(pi(T p)) - I_cur(u), coarse level first. Returns the start when
-// too few pixels, when the result does not lower the mean difference, or when it moved the
-// pixels too far.
-SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const cv::Mat& grey_prev,
-                            const StereoRig& rig, const cv::Mat& mask, const SE3& T_start,
-                            const PhotometricRefineOptions& opt = {});
 
 // Relabels superpixels by the costs (see the header comment); superpixels whose label has no
 // model, or with no cost for it, keep their label. Returns the number relabelled.

@@ -47,6 +47,17 @@ struct MotionPrior {
   double sigma_trans_m = 0.02;
 };
 
+// A measured relative pose of keyframes a and b: Z_ab = T_kf_world(a) * T_kf_world(b)^-1 (for an
+// object's window: its motion between the two frames, from direct image alignment). Residual:
+// the rotation / sigma_rot_rad and translation / sigma_trans_m of T_a^-1 * Z_ab * T_b, in the
+// map's world frame.
+struct RelativePosePrior {
+  KeyframeId a, b;
+  SE3 Z_ab = SE3::Identity();
+  double sigma_rot_rad = 0.01;
+  double sigma_trans_m = 0.01;
+};
+
 struct BaResult {
   int iterations = 0;          // Ceres iterations, both passes
   double initial_cost = 0;     // Ceres cost (robustified) before the first pass
@@ -73,9 +84,11 @@ class LocalBundleAdjuster {
   // with the state of the last accepted iteration. Fills `commit` (if not null) with the
   // new poses / points and the outlier observations to erase. `priors` (may be null) add
   // constant-motion terms between window keyframes (priors naming keyframes outside the
-  // window, or with a sigma <= 0, are skipped).
+  // window, or with a sigma <= 0, are skipped); `relative` (may be null) measured relative
+  // poses, skipped alike.
   BaResult solve(const MapSnapshot& window, const std::atomic<bool>* abort, MapCommit* commit,
-                 const std::vector<MotionPrior>* priors = nullptr) const;
+                 const std::vector<MotionPrior>* priors = nullptr,
+                 const std::vector<RelativePosePrior>* relative = nullptr) const;
 
   // localWindow(window_size) of `map`, solve, commit (under the map's lock). Edits to the
   // map between the two are kept, except the poses / positions the solve overwrites.

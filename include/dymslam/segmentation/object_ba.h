@@ -23,6 +23,10 @@ struct ObjectWindowFrame {
   SE3 T_object_camera = SE3::Identity();
   SE3 T_world_camera = SE3::Identity();  // the camera's pose (for the motion prior)
   std::vector<std::pair<long, Eigen::Vector3d>> obs;  // stored point key, measured (u_l, v, u_r)
+  // The object's motion from the window frame before (index - 1), measured by direct image
+  // alignment: T_camera_object(index - 1) * T_camera_object(index)^-1.
+  bool has_motion = false;
+  SE3 T_prev_this = SE3::Identity();
 };
 
 struct ObjectBaStats {
@@ -45,6 +49,9 @@ struct ObjectBaOptions {
   double prior_rot_rad = 0;
   double prior_trans_m = 0;
   double disparity_weight = 0;  // BaParams::disparity_weight
+  // > 0 (both): the measured motions (ObjectWindowFrame::has_motion) with these sigmas.
+  double motion_rot_rad = 0;
+  double motion_trans_m = 0;
 };
 
 // Refines window->T_object_camera (all but the oldest frame) and the observed points of

@@ -92,6 +92,7 @@ class ObjectTracker {
     int surface_frames = 0;                               // report attempts found on a static surface
     bool static_region = false;                           // it did not move in time: never reported
     std::optional<std::uint64_t> last_output;             // the last frame it is in the output for
+    std::optional<std::pair<std::uint64_t, SE3>> photo_motion;  // frame, its T_prev_cur by direct alignment
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -110,6 +111,11 @@ class ObjectTracker {
   std::vector<int> updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
                               const StereoRig& rig, bool consecutive, const std::vector<char>& claimed);
   void gateDepth(const TrackedFrame& frame, std::vector<int>* feats) const;
+  // Seen in the frame before too: the motion since is refined by direct alignment of the
+  // object's pixels (object_photometric.h; T_co_prev is its pose in the frame before): the
+  // pose starts from it and the window BA gets it as a measured motion.
+  void refinePhotometric(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
+                         const SE3& T_co_prev, const StereoRig& rig) const;
   // Returns the keys of the points dropped as outliers of the solve.
   std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
   SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;
@@ -119,6 +125,16 @@ class ObjectTracker {
   // is unknown.
   double motionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& a,
                               const MotionCluster& b) const;
+  // The same for a cluster and an object's own motion over its last poses (3 at least; -1:
+  // unknown); static_distance (optional): the same for the cluster and the static world.
+  double objectMotionDisagreementPx(const TrackedFrame& frame, const StereoRig& rig, const MotionCluster& mc,
+                                    const ObjectState& obj, double* static_distance = nullptr) const;
+  // A cluster's world motion over its baseline (world(t - L) -> world(t)).
+  std::optional<SE3> clusterWorldMotion(const TrackedFrame& frame, const MotionCluster& mc) const;
+  // Median image distance (px) the per-frame velocities of motions Wa (over La frames) and Wb
+  // (over Lb) put between the features' points over the longer baseline (-1: no points).
+  double disagreementPx(const TrackedFrame& frame, const StereoRig& rig, const std::vector<int>& feats, const SE3& Wa,
+                        double La, const SE3& Wb, double Lb) const;
   void growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
                     const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
   void recordTracks(const TrackedFrame& frame);
@@ -134,6 +150,10 @@ class ObjectTracker {
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
                                                           const std::vector<int>& feats, const StereoRig& rig,
                                                           std::optional<std::uint64_t> last_seen) const;
+  // A recovered earlier pose *T_co of frame j refined by direct alignment of the object's pixels
+  // in frame j + 1 (its points there pts_next, disp_next; its pose there T_co_next) onto frame j.
+  void refineEarlierPhotometric(std::uint64_t j, const StereoRig& rig, const std::vector<cv::Point2f>& pts_next,
+                                const std::vector<float>& disp_next, const SE3& T_co_next, SE3* T_co) const;
   // Seen again after a gap: the frames between `last` (pose T_wo_last) and the first recovered
   // earlier pose (or `now`) get poses interpolated between the two (slerp, linear), put in
   // front of `earlier`, when there are at most gap_fill_frames of them and the velocity over
@@ -169,6 +189,11 @@ class ObjectTracker {
   int next_id_ = 1;
   bool has_prev_ = false;
   std::uint64_t prev_index_ = 0;
+  struct Images {
+    cv::Mat left, right;  // CV_8UC1
+  };
+  std::map<std::uint64_t, Images> images_;  // the recent frames' images (photometric_pose), by frame index
+  const Images* imagesAt(std::uint64_t index) const;
 };
 
 }  // namespace dymslam

@@ -116,6 +116,17 @@ struct SegmentationParams {
   double disparity_weight = 5;
   double motion_prior_rot_deg = 2;   // window BA: sigma of the change of the object's rotation per frame (0: no prior)
   double motion_prior_trans_m = 0.02;  // and of its translation per frame (both needed)
+  // Each object's motion from the frame before refined by direct alignment of its pixels
+  // (object_photometric.h) after the feature-based pose; the window BA takes it as a measured
+  // motion with these sigmas (0: not in the BA). Its pixels the static world explains better,
+  // in the frame before or photometric_view_gap frames back (< 2: the frame before only),
+  // leave. photometric_backfill: the poses recovered for the frames before first sight too.
+  bool photometric_pose = true;
+  double photometric_sigma_rot_deg = 0.6;
+  double photometric_sigma_trans_m = 0.05;
+  int photometric_view_gap = 3;
+  bool photometric_backfill = true;
+  double photometric_min_fit_share = 0.8;  // the refined pose must fit this share of the points the feature pose fits
   double rotation_smoothing = 0;    // weight of the predicted rotation against the measured one (0: none)
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;

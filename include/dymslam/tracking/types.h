@@ -48,6 +48,7 @@ struct TrackedFrame {
   int map_index = 0;          // which map of the run the pose belongs to (a new one after a loss)
   int n_inliers = 0;
   cv::Mat left_gray;          // CV_8UC1
+  cv::Mat right_gray;         // CV_8UC1 (empty when the frame had no right image)
 };
 
 }  // namespace dymslam

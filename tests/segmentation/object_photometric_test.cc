@@ -1,0 +1,183 @@
+// Direct alignment of an object's pixels (object_photometric.h) on a ray-cast stereo scene: a
+// textured box turning about its vertical axis on a static textured pedestal, in front of a
+// static textured wall, seen by a still camera.
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/dev_rig.h"
+#include "dymslam/segmentation/object_photometric.h"
+
+namespace dymslam {
+namespace {
+
+double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
+
+// Smooth value noise on a 2 cm lattice (trilinear), 0..255.
+double texture(const Eigen::Vector3d& p, std::uint32_t seed) {
+  const double s = 0.02;
+  const Eigen::Vector3d q = p / s;
+  const Eigen::Vector3d f(std::floor(q.x()), std::floor(q.y()), std::floor(q.z()));
+  const Eigen::Vector3d t = q - f;
+  auto lattice = [&](int x, int y, int z) {
+    std::uint32_t h = seed ^ (static_cast<std::uint32_t>(x) * 73856093u) ^ (static_cast<std::uint32_t>(y) * 19349663u) ^
+                      (static_cast<std::uint32_t>(z) * 83492791u);
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    h ^= h >> 15;
+    return static_cast<double>(h % 256u);
+  };
+  double v = 0;
+  for (int dz = 0; dz <= 1; ++dz)
+    for (int dy = 0; dy <= 1; ++dy)
+      for (int dx = 0; dx <= 1; ++dx) {
+        const double w = (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
+        v += w * lattice(static_cast<int>(f.x()) + dx, static_cast<int>(f.y()) + dy, static_cast<int>(f.z()) + dz);
+      }
+  return v;
+}
+
+// Ray (origin o, direction d) against the axis-aligned box [lo, hi]: the entry distance.
+std::optional<double> hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
+                             const Eigen::Vector3d& hi) {
+  double t0 = 0, t1 = 1e9;
+  for (int k = 0; k < 3; ++k) {
+    const double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+    t0 = std::max(t0, std::min(a, b));
+    t1 = std::min(t1, std::max(a, b));
+  }
+  if (t0 > t1 || t0 <= 0) return std::nullopt;
+  return t0;
+}
+
+struct Scene {
+  StereoRig rig = test::centredRig(320, 240, 300, 0.12);
+  // The box: 0.4 m cube, its frame at its centre; the pedestal under it (static), the wall behind.
+  Eigen::Vector3d half{0.2, 0.2, 0.2};
+  Eigen::Vector3d ped_lo{-0.25, 0.2, 1.75}, ped_hi{0.25, 0.7, 2.25};
+  double wall_z = 3.5;
+
+  SE3 boxPose(double yaw_deg) const {  // T_camera_object (the camera is the world)
+    SE3 T = SE3::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0, 0, 2.0);
+    return T;
+  }
+  // Grey image of the camera at x = cam_x; `object` (optional): per pixel whether it sees the box.
+  cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) const {
+    cv::Mat img(rig.height, rig.width, CV_8U), obj(rig.height, rig.width, CV_8U, cv::Scalar(0));
+    const SE3 T_oc = T_co.inverse();
+    for (int v = 0; v < rig.height; ++v)
+      for (int u = 0; u < rig.width; ++u) {
+        const Eigen::Vector3d o(cam_x, 0, 0), d((u - rig.cx) / rig.fx, (v - rig.cy) / rig.fy, 1.0);
+        double best = (wall_z - o.z()) / d.z();
+        double val = texture(o + best * d, 11);
+        if (auto t = hitBox(o, d, ped_lo, ped_hi); t && *t < best) {
+          best = *t;
+          val = texture(o + best * d, 23);
+        }
+        const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
+        if (auto t = hitBox(oo, dd, -half, half); t && *t < best) {
+          best = *t;
+          val = texture(oo + best * dd, 37);
+          obj.at<std::uint8_t>(v, u) = 255;
+        }
+        img.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
+      }
+    if (object) *object = obj;
+    return img;
+  }
+};
+
+struct Case {
+  cv::Mat prev, cur, cur_right;
+  std::vector<cv::Point2f> points;
+  std::vector<float> disparities;
+  SE3 truth;  // T_prev_cur with the object
+};
+
+// The box turned `turn_deg` between the two frames; its "features": 20 of its pixels in the
+// current image (with their true disparities), reaching down to its bottom edge.
+Case makeCase(const Scene& s, double turn_deg) {
+  Case c;
+  const SE3 T_prev = s.boxPose(30.0), T_cur = s.boxPose(30.0 + turn_deg);
+  cv::Mat mask;
+  c.prev = s.render(T_prev, 0);
+  c.cur = s.render(T_cur, 0, &mask);
+  c.cur_right = s.render(T_cur, s.rig.baseline);
+  c.truth = T_prev * T_cur.inverse();
+  std::mt19937 rng(3);
+  const SE3 T_oc = T_cur.inverse();
+  while (c.points.size() < 20) {
+    const int u = std::uniform_int_distribution<int>(0, s.rig.width - 1)(rng);
+    const int v = std::uniform_int_distribution<int>(0, s.rig.height - 1)(rng);
+    if (!mask.at<std::uint8_t>(v, u)) continue;
+    const Eigen::Vector3d d((u - s.rig.cx) / s.rig.fx, (v - s.rig.cy) / s.rig.fy, 1.0);
+    const auto t = hitBox(T_oc.translation(), T_oc.linear() * d, -s.half, s.half);
+    if (!t) continue;
+    c.points.emplace_back(static_cast<float>(u), static_cast<float>(v));
+    c.disparities.push_back(static_cast<float>(s.rig.bf() / (*t * d.z())));
+  }
+  return c;
+}
+
+TEST(ObjectPhotometric, RecoversTheTurnOfATexturedBox) {
+  const Scene s;
+  const Case c = makeCase(s, 3.0);
+  // start: the static world's motion (no turn at all)
+  const ObjectAlignResult r = alignObjectPhotometric(c.prev, c.cur, c.cur_right, s.rig, c.points, c.disparities,
+                                                     SE3::Identity(), SE3::Identity());
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.pixels, 1000);  // samples (every 2nd pixel)
+  const double err = angleDeg(c.truth.linear().transpose() * r.T_prev_cur.linear());
+  std::printf("turn 3 deg: rotation error %.3f deg, %d pixels, %d dropped as static\n", err, r.pixels, r.dropped_static);
+  EXPECT_LT(err, 0.3);
+  EXPECT_LT((c.truth.translation() - r.T_prev_cur.translation()).norm(), 0.01);
+}
+
+TEST(ObjectPhotometric, StaticPixelsAtTheObjectsDepthLeave) {
+  // The features' box takes in the top of the pedestal, at the box's depth: kept, its pixels
+  // pull the turn towards the static world's motion.
+  const Scene s;
+  const Case c = makeCase(s, 3.0);
+  ObjectAlignOptions keep_all;
+  keep_all.static_margin = 1e9;
+  keep_all.margin_px = 20;
+  ObjectAlignOptions drop = keep_all;
+  drop.static_margin = ObjectAlignOptions{}.static_margin;
+  const ObjectAlignResult a = alignObjectPhotometric(c.prev, c.cur, c.cur_right, s.rig, c.points, c.disparities,
+                                                     SE3::Identity(), SE3::Identity(), keep_all);
+  const ObjectAlignResult b = alignObjectPhotometric(c.prev, c.cur, c.cur_right, s.rig, c.points, c.disparities,
+                                                     SE3::Identity(), SE3::Identity(), drop);
+  const double err_a = angleDeg(c.truth.linear().transpose() * a.T_prev_cur.linear());
+  const double err_b = angleDeg(c.truth.linear().transpose() * b.T_prev_cur.linear());
+  std::printf("static pixels kept: %.3f deg; dropped (%d): %.3f deg\n", err_a, b.dropped_static, err_b);
+  EXPECT_EQ(a.dropped_static, 0);
+  EXPECT_GT(b.dropped_static, 100);
+  EXPECT_LT(err_b, 0.5 * err_a);
+}
+
+TEST(ObjectPhotometric, TooFewPointsOrBadImagesKeepTheStart) {
+  const Scene s;
+  const Case c = makeCase(s, 3.0);
+  SE3 start = SE3::Identity();
+  start.translation() = Eigen::Vector3d(0.01, 0, 0);
+  const std::vector<cv::Point2f> two(c.points.begin(), c.points.begin() + 2);
+  const std::vector<float> two_d(c.disparities.begin(), c.disparities.begin() + 2);
+  ObjectAlignResult r = alignObjectPhotometric(c.prev, c.cur, c.cur_right, s.rig, two, two_d, SE3::Identity(), start);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.T_prev_cur.isApprox(start));
+  r = alignObjectPhotometric(c.prev, c.cur, cv::Mat(), s.rig, c.points, c.disparities, SE3::Identity(), start);
+  EXPECT_FALSE(r.ok);
+  cv::Mat colour;
+  cv::merge(std::vector<cv::Mat>{c.cur, c.cur, c.cur}, colour);
+  r = alignObjectPhotometric(c.prev, colour, c.cur_right, s.rig, c.points, c.disparities, SE3::Identity(), start);
+  EXPECT_FALSE(r.ok);
+}
+
+}  // namespace
+}  // namespace dymslam
