@@ -70,6 +70,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("mask_backfill_frames", &mask_backfill_frames);
   r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
   r.readBool("mask_backfill_align", &mask_backfill_align);
+  r.readInt("mask_backfill_outline_frames", &mask_backfill_outline_frames);
   r.readDouble("mask_backfill_align_max_px", &mask_backfill_align_max_px);
   r.readDouble("mask_backfill_align_min_gain", &mask_backfill_align_min_gain);
   r.readDouble("stray_max_share", &stray_max_share);
@@ -151,6 +152,8 @@ Status DenseParams::check() const {
   need(std::isfinite(warp_photo_min_share) && warp_photo_min_share >= 0 && warp_photo_min_share <= 1,
        "Dense.warp_photo_min_share must be in [0, 1]");
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
+  need(mask_backfill_outline_frames >= 0 && mask_backfill_outline_frames <= 200,
+       "Dense.mask_backfill_outline_frames must be in [0, 200]");
   need(std::isfinite(fill_hole_max_share) && fill_hole_max_share >= 0 && fill_hole_max_share <= 1,
        "Dense.fill_hole_max_share must be in [0, 1]");
   need(mask_backfill_refresh_keyframes >= 0 && mask_backfill_refresh_keyframes <= 50,

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "dymslam/tracking/direct_alignment.h"
@@ -11,29 +10,6 @@
 namespace dymslam {
 
 namespace {
-
-// Disparity (px, CV_32F, 0 = none) of the left pixels in `region` within [lo, hi], by
-// semi-global matching of the image rows the region covers.
-cv::Mat localDisparity(const cv::Mat& left, const cv::Mat& right, cv::Rect region, double lo, double hi, int block) {
-  const int min_d = std::max(0, static_cast<int>(std::floor(lo)));
-  const int num_d = std::max(16, (static_cast<int>(std::ceil(hi)) - min_d + 1 + 15) / 16 * 16);
-  const int x0 = std::max(0, region.x - min_d - num_d - block);
-  const cv::Rect band(x0, region.y, region.x + region.width - x0, region.height);
-  auto sgbm = cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block, 32 * block * block, 1, 31, 10, 0, 0,
-                                     cv::StereoSGBM::MODE_SGBM_3WAY);
-  cv::Mat d16;
-  sgbm->compute(left(band), right(band), d16);
-  cv::Mat out(region.size(), CV_32F, cv::Scalar(0));
-  for (int y = 0; y < region.height; ++y) {
-    const short* s = d16.ptr<short>(y) + (region.x - x0);
-    float* o = out.ptr<float>(y);
-    for (int x = 0; x < region.width; ++x) {
-      const float d = s[x] / 16.0f;
-      if (d >= lo && d <= hi) o[x] = d;
-    }
-  }
-  return out;
-}
 
 // Normalised box filter of the valid (> 0) disparities, at the valid pixels only: the object's
 // surfaces are smooth at this scale, the per-pixel matching noise is not.
@@ -100,7 +76,7 @@ ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat
   const double margin = std::max(opt.disparity_margin, opt.disparity_margin_share * med);
   const std::size_t k = static_cast<std::size_t>(opt.disparity_percentile * static_cast<double>(d.size() - 1) + 0.5);
   const double lo = std::max(0.5, d[k] - margin), hi = d[d.size() - 1 - k] + margin;
-  const cv::Mat disp = smoothDisparity(localDisparity(cur_gray, cur_right, region, lo, hi, opt.block_size), opt.smooth_px);
+  const cv::Mat disp = smoothDisparity(regionDisparity(cur_gray, cur_right, region, lo, hi, opt.block_size), opt.smooth_px);
 
   // Work in a crop around the region (the pixels may land up to search_px outside it).
   const cv::Rect crop = cv::Rect(region.x - opt.search_px, region.y - opt.search_px, region.width + 2 * opt.search_px,

@@ -73,7 +73,7 @@ void DenseStage::process(const FrameMsg& msg) {
   if (msg.objects) {  // poses recovered for earlier frames: for the back-fill and the motion check
     for (const auto& o : msg.objects->objects) {
       if (o.earlier.empty()) continue;
-      if (params_.mask_backfill_frames > 0) backfill_pending_.insert(o.id);
+      if (params_.mask_backfill_frames > 0) backfill_pending_[o.id] = backfill_pending_[o.id] || o.first_sight;
       for (const auto& [idx, T_wo] : o.earlier) {
         auto it = kept_masks_.find(idx);
         if (it != kept_masks_.end()) it->second.T_world_object[o.id] = T_wo;
@@ -200,9 +200,7 @@ std::vector<OutlineView> DenseStage::outlineViews(const FrameMsg& msg, const Obj
   return {OutlineView{chosen->grey, models[0].T_prev_cur, models[1].T_prev_cur}};
 }
 
-int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
-                                 cv::Mat* labels) const {
-  if (!msg.objects) return 0;
+BoundaryRefineOptions DenseStage::boundaryOptions() const {
   BoundaryRefineOptions opt;
   opt.band_px = params_.boundary_band_px;
   opt.patch_radius = params_.boundary_patch_radius;
@@ -213,6 +211,13 @@ int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const 
   opt.sigma_colour = params_.boundary_sigma_colour;
   opt.sigma_inv_depth = params_.boundary_sigma_inv_depth;
   opt.min_evidence = params_.boundary_min_evidence;
+  return opt;
+}
+
+int DenseStage::refineBoundaries(const FrameMsg& msg, const cv::Mat& bgr, const cv::Mat& grey, const cv::Mat& depth,
+                                 cv::Mat* labels) const {
+  if (!msg.objects) return 0;
+  const BoundaryRefineOptions opt = boundaryOptions();
   int changed = 0;
   for (const auto& o : msg.objects->objects)
     changed += refineOutlineByMotion(bgr, grey, depth, rig_, o.id, outlineViews(msg, o, grey, depth, *labels), opt,
@@ -285,9 +290,13 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
                                                   params_.warp_photo_max_diff > 0 ? grey : cv::Mat(), &km.values);
       if (km.points_object.empty()) continue;  // the back-fill waits for a keyframe with pixels of it
       warped.insert(o.id);
-      if (backfill_pending_.erase(o.id)) {
+      if (const auto pending = backfill_pending_.find(o.id); pending != backfill_pending_.end()) {
+        // (the outline check for a new object's frames before it was found; those of a re-found
+        // one are partly interpolated over its gap)
+        const bool new_object = pending->second;
+        backfill_pending_.erase(pending);
         if (params_.mask_backfill_align) alignEarlierPoses(msg, o, grey, depth, *labels, km.points_object, km.values);
-        std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, km.values, msg.index);
+        std::set<std::uint64_t> filled = backfillMasks(o.id, km.points_object, km.values, msg.index, new_object);
         if (params_.mask_backfill_refresh_keyframes > 0 && !filled.empty())
           refresh_[o.id] = {msg.index, params_.mask_backfill_refresh_keyframes, std::move(filled), km.points_object,
                             km.values, static_points_};
@@ -330,6 +339,12 @@ void DenseStage::keepMask(const FrameMsg& msg, const cv::Mat& labels, const std:
   k.warped = warped;
   if (msg.objects)
     for (const auto& o : msg.objects->objects) k.T_world_object[o.id] = o.T_world_object;
+  if (params_.mask_backfill_outline_frames > 0) {
+    k.left = msg.left;
+    k.right = msg.right;
+    for (auto& [f, old] : kept_masks_)  // the images of the older frames are let go
+      if (f + static_cast<std::uint64_t>(params_.mask_backfill_outline_frames) <= msg.index) old.left = old.right = cv::Mat();
+  }
   while (static_cast<int>(kept_masks_.size()) > params_.mask_backfill_frames) kept_masks_.erase(kept_masks_.begin());
 }
 
@@ -368,7 +383,8 @@ void DenseStage::alignEarlierPoses(const FrameMsg& msg, const ObjectObservation&
 }
 
 std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
-                                                  const std::vector<float>& values, std::uint64_t index) {
+                                                  const std::vector<float>& values, std::uint64_t index,
+                                                  bool check_outline) {
   std::set<std::uint64_t> filled;
   for (auto& [f, k] : kept_masks_) {
     if (f >= index || k.warped.count(id)) continue;
@@ -381,10 +397,52 @@ std::set<std::uint64_t> DenseStage::backfillMasks(int id, const std::vector<Eige
     const std::vector<Eigen::Vector3f> pts =
         photoConsistentPoints(points_object, values, T_co, rig_, k.grey, params_.warp_photo_max_diff, 1,
                               params_.warp_photo_min_share);
-    if (replaceObjectRegion(warpedMaskBehindStatic(pts, T_co, static_points_, T_cw), id, &k.labels) > 0)
-      rewriteMask(f, &k.labels);
+    int changed = replaceObjectRegion(warpedMaskBehindStatic(pts, T_co, static_points_, T_cw), id, &k.labels);
+    if (check_outline && params_.mask_backfill_outline_frames > 0) changed += outlineBackfilled(f, id, &k);
+    if (changed > 0) rewriteMask(f, &k.labels);
   }
   return filled;
+}
+
+int DenseStage::outlineBackfilled(std::uint64_t f, int id, KeptMask* k) {
+  if (k->left.empty() || k->right.empty() || k->grey.empty() || cv::countNonZero(k->labels == id) == 0) return 0;
+  const auto T_wo = k->T_world_object.find(id);
+  if (T_wo == k->T_world_object.end()) return 0;
+  // the view: the kept frame motion_check_gap before, else after, with a pose of the object
+  const KeptMask* view = nullptr;
+  for (const std::int64_t d : {-static_cast<std::int64_t>(params_.motion_check_gap), static_cast<std::int64_t>(params_.motion_check_gap)}) {
+    const auto it = kept_masks_.find(static_cast<std::uint64_t>(static_cast<std::int64_t>(f) + d));
+    if (it != kept_masks_.end() && !it->second.grey.empty() && it->second.T_world_object.count(id)) {
+      view = &it->second;
+      break;
+    }
+  }
+  if (!view) return 0;
+  ScopedTimer t(profiler_, "dense.backfill_outline");
+  // depth around the object's region only (the band the check reaches, with its support window)
+  const int reach = params_.boundary_band_px + params_.boundary_support_radius + params_.boundary_patch_radius;
+  const cv::Rect box = cv::boundingRect(k->labels == id);
+  const cv::Rect region =
+      cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & cv::Rect(0, 0, k->labels.cols, k->labels.rows);
+  cv::Mat left8 = k->left, right8 = k->right;
+  if (left8.channels() == 3) cv::cvtColor(left8, left8, cv::COLOR_BGR2GRAY);
+  if (right8.channels() == 3) cv::cvtColor(right8, right8, cv::COLOR_BGR2GRAY);
+  if (left8.type() != CV_8UC1 || right8.type() != CV_8UC1 || left8.size() != right8.size()) return 0;
+  const cv::Mat disp = regionDisparity(left8, right8, region, 1.0, params_.num_disparities - 1, params_.block_size);
+  cv::Mat depth(k->labels.size(), CV_32F, cv::Scalar(0));
+  for (int y = 0; y < region.height; ++y)
+    for (int x = 0; x < region.width; ++x) {
+      const float dv = disp.at<float>(y, x);
+      if (dv > 0) depth.at<float>(y + region.y, x + region.x) = static_cast<float>(rig_.bf() / dv);
+    }
+  cv::Mat grey_cur, grey_view;
+  k->grey.convertTo(grey_cur, CV_32F);
+  view->grey.convertTo(grey_view, CV_32F);
+  const SE3 T_view_world = view->T_world_camera.inverse();
+  const SE3 still = T_view_world * k->T_world_camera;
+  const SE3 moving = T_view_world * view->T_world_object.at(id) * T_wo->second.inverse() * k->T_world_camera;
+  return refineOutlineByMotion(k->left, grey_cur, depth, rig_, id, {OutlineView{grey_view, still, moving}},
+                               boundaryOptions(), &k->labels);
 }
 
 void DenseStage::refreshBackfill() {

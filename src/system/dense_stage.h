@@ -57,6 +57,7 @@ class DenseStage {
   // Keyframes: each object's pixels outside the box of its points (+ margin) become static.
   void cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, cv::Mat* labels) const;
   struct PastFrame;
+  struct KeptMask;
   // Keyframes: the motion models of the photometric checks against an earlier frame: the
   // static world first, then each object (or only object `only`) with a pose there, its motion
   // refined by direct alignment of its pixels in `labels`.
@@ -91,11 +92,16 @@ class DenseStage {
                          const std::vector<float>& values);
   // Object `id`'s keyframe points into the kept masks of the frames before `index` where it has
   // a pose and was not yet warped; rewrites them. Returns those frames.
+  // `check_outline`: with the outline check (mask_backfill_outline_frames).
   std::set<std::uint64_t> backfillMasks(int id, const std::vector<Eigen::Vector3f>& points_object,
-                                        const std::vector<float>& values, std::uint64_t index);
+                                        const std::vector<float>& values, std::uint64_t index, bool check_outline);
   // The back-filled masks of the objects in refresh_ drawn again from their keyframe pixels so
   // far (after a fusion).
   void refreshBackfill();
+  // The outline check of object `id`'s back-filled region in kept frame f against the kept
+  // frame motion_check_gap before (or after); returns the pixels changed.
+  int outlineBackfilled(std::uint64_t f, int id, KeptMask* k);
+  BoundaryRefineOptions boundaryOptions() const;
   // A kept mask changed by the back-fill: its holes filled, written again.
   void rewriteMask(std::uint64_t index, cv::Mat* labels) const;
   // Keyframe points of an object moved into a frame: its mask there.
@@ -139,9 +145,10 @@ class DenseStage {
     std::map<int, SE3> T_world_object;  // objects with a pose there (recovered ones included)
     std::set<int> warped;               // objects whose region came from a keyframe mask
     cv::Mat grey;                       // CV_8U motionCheckImage (warp_photo_max_diff > 0)
+    cv::Mat left, right;                // the input pair (mask_backfill_outline_frames)
   };
   std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
-  std::set<int> backfill_pending_;                // objects with recovered poses awaiting a keyframe mask
+  std::map<int, bool> backfill_pending_;          // objects with recovered poses awaiting a keyframe mask (true: new ones)
   struct Refresh {
     std::uint64_t before = 0;  // the keyframe that back-filled them
     int left = 0;              // keyframes left to redraw them at

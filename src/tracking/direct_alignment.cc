@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace dymslam {
@@ -147,6 +148,27 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
   const double before = meanDifference(fine, grey_prev, rig, T_start, &n0);
   const double after = meanDifference(fine, grey_prev, rig, T, &n1);
   return (n1 >= opt.min_pixels && after < before) ? T : T_start;
+}
+
+cv::Mat regionDisparity(const cv::Mat& left, const cv::Mat& right, cv::Rect region, double lo, double hi, int block) {
+  const int min_d = std::max(0, static_cast<int>(std::floor(lo)));
+  const int num_d = std::max(16, (static_cast<int>(std::ceil(hi)) - min_d + 1 + 15) / 16 * 16);
+  const int x0 = std::max(0, region.x - min_d - num_d - block);
+  const cv::Rect band(x0, region.y, region.x + region.width - x0, region.height);
+  auto sgbm = cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block, 32 * block * block, 1, 31, 10, 0, 0,
+                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat d16;
+  sgbm->compute(left(band), right(band), d16);
+  cv::Mat out(region.size(), CV_32F, cv::Scalar(0));
+  for (int y = 0; y < region.height; ++y) {
+    const short* s = d16.ptr<short>(y) + (region.x - x0);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < region.width; ++x) {
+      const float d = s[x] / 16.0f;
+      if (d >= lo && d <= hi) o[x] = d;
+    }
+  }
+  return out;
 }
 
 }  // namespace dymslam

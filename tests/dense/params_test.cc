@@ -38,6 +38,7 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p.motion_check_gap = 0;
   p.mask_backfill_frames = -1;
   p.mask_backfill_refresh_keyframes = -1;
+  p.mask_backfill_outline_frames = 201;
   p.warp_occlusion_margin_m = -0.1;
   p.boundary_patch_radius = 6;
   p.boundary_support_radius = -1;
@@ -48,6 +49,7 @@ TEST(DenseParams, ReportsEveryBadKey) {
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.object_extent_margin_m"), std::string::npos) << c.message();
   for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames", "Dense.mask_backfill_refresh_keyframes",
+                          "Dense.mask_backfill_outline_frames",
                           "Dense.warp_occlusion_margin_m", "Dense.boundary_patch_radius", "Dense.boundary_support_radius",
                           "Dense.boundary_sigma_inv_depth", "Dense.stray_max_share"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();

@@ -98,13 +98,21 @@ struct DenseParams {
   // are kept for it (0: off).
   int mask_backfill_frames = 80;
   // The back-filled masks are drawn again from the object's fused model at each of this many
-  // keyframes after (its first keyframe shows a part of it only; 0: not redrawn).
-  int mask_backfill_refresh_keyframes = 1;
+  // keyframes after (its first keyframe shows a part of it only; 0: not redrawn; a redraw undoes
+  // the outline check below, which gains more on dev_turntable).
+  int mask_backfill_refresh_keyframes = 0;
   // The object's recovered poses in those frames are first refined by direct alignment of its
-  // keyframe pixels with each frame's image (moving them by at most this many px, mean).
-  bool mask_backfill_align = true;
+  // keyframe pixels with each frame's image (moving them by at most this many px, mean; off:
+  // the object tracker aligns them itself now, and this moved some frames' poses out of line
+  // with their neighbours', which the outline check compares them with).
+  bool mask_backfill_align = false;
   double mask_backfill_align_max_px = 8.0;
   double mask_backfill_align_min_gain = 0.1;   // ... and lands this much larger a share of them on their grey level
+  // A new object's back-filled masks of the last this many frames get the pixel-level outline
+  // check (boundary_*) against the kept frame motion_check_gap before or after, with a dense
+  // disparity around the object: the model, seen later, may lack the faces seen then (0: off;
+  // the input pairs of those frames are kept, about 1 MB each at 672x376).
+  int mask_backfill_outline_frames = 45;
   double stray_max_share = 0.1;   // pieces of an object's mask below this share of its largest piece ...
   double stray_min_gap_px = 5.0;  // ... and farther than this from it become static (0 share: off)
   double fill_hole_max_share = 0.25;  // static holes in an object's mask up to this share of its area join it (0: off)

@@ -32,6 +32,11 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
                             const StereoRig& rig, const cv::Mat& mask, const SE3& T_start,
                             const PhotometricRefineOptions& opt = {});
 
+// Disparity (px, CV_32F, region-sized, 0 = none) of the left pixels in `region` within [lo, hi],
+// by semi-global matching (block size `block`) of the image rows the region covers; left and
+// right: CV_8UC1 rectified images.
+cv::Mat regionDisparity(const cv::Mat& left, const cv::Mat& right, cv::Rect region, double lo, double hi, int block);
+
 // Bilinear sample of a CV_32F image; false outside [0, W-1) x [0, H-1).
 bool sampleBilinear(const cv::Mat& img, float u, float v, float* out);
 

@@ -1,0 +1,75 @@
+// Direct alignment helpers (tracking/direct_alignment.h): the local disparity of a region.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "dymslam/tracking/direct_alignment.h"
+
+namespace dymslam {
+namespace {
+
+// A textured background 4 px apart in the two images, a textured box (x 120-199, y 40-99)
+// 9 px apart in front of it.
+struct Pair {
+  cv::Mat left, right;
+  Pair() {
+    cv::Mat bg(160, 320, CV_8U), box(160, 320, CV_8U);
+    cv::RNG rng(5);
+    rng.fill(bg, cv::RNG::UNIFORM, 0, 255);
+    rng.fill(box, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(bg, bg, cv::Size(5, 5), 1.0);
+    cv::GaussianBlur(box, box, cv::Size(5, 5), 1.0);
+    left = bg.clone();
+    box(cv::Rect(120, 40, 80, 60)).copyTo(left(cv::Rect(120, 40, 80, 60)));
+    right = cv::Mat(160, 320, CV_8U);
+    for (int y = 0; y < 160; ++y)
+      for (int x = 0; x < 320; ++x) {
+        // right(x) = left(x + d): the right pixel x sees what the left one sees at x + d
+        const bool on_box = y >= 40 && y < 100 && x + 9 >= 120 && x + 9 < 200;
+        right.at<std::uint8_t>(y, x) = on_box ? box.at<std::uint8_t>(y, x + 9) : bg.at<std::uint8_t>(y, std::min(319, x + 4));
+      }
+  }
+};
+
+TEST(RegionDisparity, FindsTheBoxAndTheBackgroundInTheRegionOnly) {
+  const Pair p;
+  const cv::Rect region(110, 30, 100, 80);
+  const cv::Mat d = regionDisparity(p.left, p.right, region, 1.0, 15.0, 5);
+  ASSERT_EQ(d.size(), region.size());
+  ASSERT_EQ(d.type(), CV_32F);
+  int box = 0, box_ok = 0, bg = 0, bg_ok = 0;
+  for (int y = 0; y < region.height; ++y)
+    for (int x = 0; x < region.width; ++x) {
+      const int u = x + region.x, v = y + region.y;
+      const float dv = d.at<float>(y, x);
+      const bool inside = u >= 125 && u < 195 && v >= 45 && v < 95, outside = u < 115 || u >= 205 || v < 35 || v >= 105;
+      if (inside) {
+        ++box;
+        box_ok += std::abs(dv - 9.0f) <= 0.5f;
+      } else if (outside && dv > 0) {
+        ++bg;
+        bg_ok += std::abs(dv - 4.0f) <= 0.5f;
+      }
+    }
+  EXPECT_GT(box_ok, 0.9 * box);
+  EXPECT_GT(bg, 100);
+  EXPECT_GT(bg_ok, 0.9 * bg);
+}
+
+TEST(RegionDisparity, ValuesStayInTheRange) {
+  // (a background 4 px apart searched from 6 px on finds wrong matches, but none out of range)
+  const Pair p;
+  const cv::Mat d = regionDisparity(p.left, p.right, cv::Rect(110, 30, 100, 80), 6.0, 15.0, 5);
+  int box_ok = 0, out_of_range = 0;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      const float dv = d.at<float>(y, x);
+      out_of_range += dv != 0 && (dv < 6.0f || dv > 15.0f);
+      box_ok += x + 110 >= 125 && x + 110 < 195 && y + 30 >= 45 && y + 30 < 95 && std::abs(dv - 9.0f) <= 0.5f;
+    }
+  EXPECT_EQ(out_of_range, 0);
+  EXPECT_GT(box_ok, 0.9 * 70 * 50);
+}
+
+}  // namespace
+}  // namespace dymslam
