@@ -49,6 +49,18 @@ bool patchDifference(const cv::Mat& cur, const cv::Mat& prev, const StereoRig& r
 
 }  // namespace
 
+void stereoPoints(const TrackedFrame& frame, const std::vector<int>& feats, std::vector<cv::Point2f>* points,
+                  std::vector<float>* disparities) {
+  points->clear();
+  disparities->clear();
+  for (int i : feats) {
+    const Feature& f = frame.features[i];
+    if (!f.hasDepth() || f.u_right < 0) continue;
+    points->push_back(f.kp.pt);
+    disparities->push_back(f.kp.pt.x - f.u_right);
+  }
+}
+
 ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat& cur_gray, const cv::Mat& cur_right,
                                          const StereoRig& rig, const std::vector<cv::Point2f>& points,
                                          const std::vector<float>& disparities, const SE3& T_static_prev_cur,

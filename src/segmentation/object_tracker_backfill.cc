@@ -95,12 +95,7 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
   SE3 T_next = obj.T_co, T_wo_next = obj.T_wo;
   std::vector<cv::Point2f> next_pts;  // the object's points in the frame after j (image, disparity)
   std::vector<float> next_disp;
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    if (!f.hasDepth() || f.u_right < 0) continue;
-    next_pts.push_back(f.kp.pt);
-    next_disp.push_back(f.kp.pt.x - f.u_right);
-  }
+  stereoPoints(frame, feats, &next_pts, &next_disp);
   for (std::uint64_t back = 1; back <= reach; ++back) {
     const std::uint64_t j = frame.index - back;
     if (last_seen && j <= *last_seen) break;

@@ -432,12 +432,7 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
   if (cam_prev == camera_poses_.end() || !prev) return;
   std::vector<cv::Point2f> pts;
   std::vector<float> disp;
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    if (!f.hasDepth() || f.u_right < 0) continue;
-    pts.push_back(f.kp.pt);
-    disp.push_back(f.kp.pt.x - f.u_right);
-  }
+  stereoPoints(frame, feats, &pts, &disp);
   if (pts.size() < 5) return;
   const SE3 T_static = cam_prev->second.inverse() * frame.T_world_camera;
   const SE3 T_start = T_co_prev * obj->T_co.inverse();

@@ -430,22 +430,10 @@ TEST(ObjectTracker, TurningObjectNextToADrivingOneIsNotItsFragment) {
   SegmentationParams sp = synthParams();
   sp.report_min_motion_m = 0;
   sp.grow_radius_px = 0;  // (growth is not what is tested here)
-  MotionSegmenter seg(sp);
-  ObjectTracker tracker(sp);
-  const StereoRig rig = test::devRig();
-  std::map<int, std::map<int, int>> labelled;  // gt id -> est id -> features, over the run
-  for (int f = 0; f < 30; ++f) {
-    const test::SynthFrame sf = seq.frame(f);
-    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
-    for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
-      if (sf.gt_label[i] > 0 && r.feature_labels[i] > 0) ++labelled[sf.gt_label[i]][r.feature_labels[i]];
-  }
-  const auto majority = [](const std::map<int, int>& v) {
-    return std::max_element(v.begin(), v.end(), [](const auto& x, const auto& y) { return x.second < y.second; })->first;
-  };
+  std::map<int, std::map<int, int>> labelled = labelCounts(seq, sp, 30);  // gt id -> est id -> features
   ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
   ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
-  const int id_a = majority(labelled[1]), id_b = majority(labelled[2]);
+  const int id_a = majorityId(labelled[1]), id_b = majorityId(labelled[2]);
   EXPECT_NE(id_a, id_b);
   EXPECT_GE(labelled[2][id_b], 200) << "the turning box was tracked too little";
   EXPECT_LE(labelled[2][id_a], 5) << "the turning box's features were given the driving box's id";
@@ -468,22 +456,10 @@ TEST(ObjectTracker, TurningObjectDoesNotTakeTheIdOfAStoppedOneNextToIt) {
   SegmentationParams sp = synthParams();
   sp.report_min_motion_m = 0;
   sp.grow_radius_px = 0;  // (growth is not what is tested here)
-  MotionSegmenter seg(sp);
-  ObjectTracker tracker(sp);
-  const StereoRig rig = test::devRig();
-  std::map<int, std::map<int, int>> labelled;  // gt id -> est id -> features, over the run
-  for (int f = 0; f < 30; ++f) {
-    const test::SynthFrame sf = seq.frame(f);
-    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
-    for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
-      if (sf.gt_label[i] > 0 && r.feature_labels[i] > 0) ++labelled[sf.gt_label[i]][r.feature_labels[i]];
-  }
+  std::map<int, std::map<int, int>> labelled = labelCounts(seq, sp, 30);  // gt id -> est id -> features
   ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
   ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
-  const auto majority = [](const std::map<int, int>& v) {
-    return std::max_element(v.begin(), v.end(), [](const auto& x, const auto& y) { return x.second < y.second; })->first;
-  };
-  const int id_a = majority(labelled[1]);
+  const int id_a = majorityId(labelled[1]);
   int all = 0;
   for (const auto& [id, n] : labelled[2]) all += n;
   std::printf("turning box features: %d of %d with the stopped box's id\n", labelled[2][id_a], all);

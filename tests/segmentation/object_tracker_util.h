@@ -2,6 +2,7 @@
 // with a sliding patch) run through segmentation and object tracking.
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <random>
@@ -9,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/dev_rig.h"
 #include "dymslam/segmentation/motion_segmenter.h"
 #include "dymslam/segmentation/object_tracker.h"
 #include "synthetic_motion.h"
@@ -117,6 +119,27 @@ inline std::optional<std::pair<int, ObjectObservation>> firstReport(test::Synthe
       if (o.first_sight) return std::make_pair(f, o);
   }
   return std::nullopt;
+}
+
+// Runs `frames` frames of `seq` through segmentation and object tracking: per ground-truth
+// object, the features each estimated id got over the run.
+inline std::map<int, std::map<int, int>> labelCounts(test::SyntheticSequence& seq, const SegmentationParams& sp, int frames) {
+  MotionSegmenter seg(sp);
+  ObjectTracker tracker(sp);
+  const StereoRig rig = test::devRig();
+  std::map<int, std::map<int, int>> labelled;
+  for (int f = 0; f < frames; ++f) {
+    const test::SynthFrame sf = seq.frame(f);
+    const ObjectFrameResult r = tracker.update(sf.frame, seg.segment(sf.frame, rig), rig);
+    for (std::size_t i = 0; i < r.feature_labels.size(); ++i)
+      if (sf.gt_label[i] > 0 && r.feature_labels[i] > 0) ++labelled[sf.gt_label[i]][r.feature_labels[i]];
+  }
+  return labelled;
+}
+
+// The estimated id with the most features in `counts` (from labelCounts).
+inline int majorityId(const std::map<int, int>& counts) {
+  return std::max_element(counts.begin(), counts.end(), [](const auto& x, const auto& y) { return x.second < y.second; })->first;
 }
 
 }  // namespace dymslam::ottest

@@ -15,6 +15,7 @@
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
+#include "dymslam/tracking/types.h"
 
 namespace dymslam {
 
@@ -47,6 +48,11 @@ struct AlignView {
   SE3 T_view_cur_static = SE3::Identity();  // current camera frame -> its camera frame, static world
   SE3 T_view_prev_object = SE3::Identity(); // previous camera frame -> its camera frame, with the object
 };
+
+// The image points and disparities of features (those with a stereo match and depth), as
+// alignObjectPhotometric takes them.
+void stereoPoints(const TrackedFrame& frame, const std::vector<int>& feats, std::vector<cv::Point2f>* points,
+                  std::vector<float>* disparities);
 
 // prev_gray, cur_gray, cur_right: CV_8UC1 rectified images of the rig. points/disparities: the
 // object's features in the current left image. T_static_prev_cur: the static world's motion
