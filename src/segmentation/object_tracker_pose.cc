@@ -457,19 +457,6 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
   const SE3 T_co = r.T_prev_cur.inverse() * T_co_prev;
   if (!r.ok) return;
   if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
-  // The object's stored points seen in this frame must fit it about as well as they fit the
-  // feature-based pose (the region may take in another object next to it).
-  int fit_features = 0, fit_photo = 0;
-  for (int i : feats) {
-    const Feature& f = frame.features[i];
-    const auto p = obj->points.find(f.track_id);
-    if (p == obj->points.end() || f.u_right < 0) continue;
-    const Eigen::Vector3d z(f.kp.pt.x, f.kp.pt.y, f.u_right);
-    Eigen::Vector3d a, b;
-    if (projectStereoUvr(rig, obj->T_co * p->second.p_obj, &a) && (a - z).norm() <= params_.object_fit_px) ++fit_features;
-    if (projectStereoUvr(rig, T_co * p->second.p_obj, &b) && (b - z).norm() <= params_.object_fit_px) ++fit_photo;
-  }
-  if (fit_photo < params_.photometric_min_fit_share * fit_features) return;
   obj->T_co = T_co;
   obj->T_wo = frame.T_world_camera * T_co;
   obj->photo_motion = std::make_pair(frame.index, r.T_prev_cur);

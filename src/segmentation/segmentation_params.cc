@@ -68,7 +68,6 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readBool("photometric_pose", &photometric_pose);
   r.readInt("photometric_view_gap", &photometric_view_gap);
   r.readBool("photometric_backfill", &photometric_backfill);
-  r.readDouble("photometric_min_fit_share", &photometric_min_fit_share);
   r.readDouble("photometric_sigma_rot_deg", &photometric_sigma_rot_deg);
   r.readDouble("photometric_sigma_trans_m", &photometric_sigma_trans_m);
   r.readDouble("disparity_weight", &disparity_weight);
@@ -158,8 +157,6 @@ Status SegmentationParams::check() const {
   need(fin(motion_prior_trans_m) && motion_prior_trans_m >= 0, "Segmentation.motion_prior_trans_m must be >= 0 (0: none)");
   need(fin(photometric_sigma_rot_deg) && photometric_sigma_rot_deg >= 0, "Segmentation.photometric_sigma_rot_deg must be >= 0");
   need(fin(photometric_sigma_trans_m) && photometric_sigma_trans_m >= 0, "Segmentation.photometric_sigma_trans_m must be >= 0");
-  need(fin(photometric_min_fit_share) && photometric_min_fit_share >= 0 && photometric_min_fit_share <= 1,
-       "Segmentation.photometric_min_fit_share must be in [0, 1]");
   need(photometric_view_gap >= 0 && photometric_view_gap <= 10, "Segmentation.photometric_view_gap must be in [0, 10]");
   need(fin(rotation_smoothing) && rotation_smoothing >= 0 && rotation_smoothing < 1,
        "Segmentation.rotation_smoothing must be in [0, 1)");

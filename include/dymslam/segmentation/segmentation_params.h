@@ -126,7 +126,6 @@ struct SegmentationParams {
   double photometric_sigma_trans_m = 0.05;
   int photometric_view_gap = 3;
   bool photometric_backfill = true;
-  double photometric_min_fit_share = 0.8;  // the refined pose must fit this share of the points the feature pose fits
   double rotation_smoothing = 0;    // weight of the predicted rotation against the measured one (0: none)
 
   MultiModelParams engineParams(std::uint64_t frame_index) const;
