@@ -436,7 +436,6 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
   if (pts.size() < 5) return;
   const SE3 T_static = cam_prev->second.inverse() * frame.T_world_camera;
   const SE3 T_start = T_co_prev * obj->T_co.inverse();
-  ObjectAlignOptions opt;
   // an earlier view, where the object's motion and the static world's are further apart
   std::vector<AlignView> views;
   if (params_.photometric_view_gap >= 2 && frame.index >= static_cast<std::uint64_t>(params_.photometric_view_gap)) {
@@ -453,9 +452,9 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
     }
   }
   const ObjectAlignResult r = alignObjectPhotometric(prev->left, frame.left_gray, frame.right_gray, rig, pts, disp,
-                                                     T_static, T_start, opt, views);
-  const SE3 T_co = r.T_prev_cur.inverse() * T_co_prev;
+                                                     T_static, T_start, ObjectAlignOptions{}, views);
   if (!r.ok) return;
+  const SE3 T_co = r.T_prev_cur.inverse() * T_co_prev;
   if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
   obj->T_co = T_co;
   obj->T_wo = frame.T_world_camera * T_co;
