@@ -304,6 +304,10 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     {
       const std::vector<int> before = feats;
       gateDepth(frame, &feats);
+      std::vector<char> from_cluster(nf, 0);
+      for (int c : obj_clusters[k])
+        for (int i : seg.clusters[c].features) from_cluster[i] = 1;
+      gateConnected(frame, from_cluster, &feats);
       std::vector<char> stays(nf, 0);
       for (int i : feats) stays[i] = 1;
       for (int i : before)  // cluster features the gate removed do not keep the label
@@ -371,7 +375,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     o.n_inliers = has_cluster ? static_cast<int>(seg.clusters[main_c].features.size()) : static_cast<int>(feats.size());
     o.features = std::move(feats);
     const bool reported_before = obj.reported;
-    if (reportWhenMoved(&obj, frame, out.feature_labels, &o) && !reported_before) {
+    if (reportWhenMoved(&obj, frame, rig, out.feature_labels, &o) && !reported_before) {
       const int into = duplicateOf(o, frame, rig, out);
       if (into > 0) {  // a part of `into`: its features and tracks join it, and it is gone
         for (ObjectObservation& a : out.objects)
@@ -516,8 +520,8 @@ bool ObjectTracker::onStaticSurface(const TrackedFrame& frame, const std::vector
   return static_cast<double>(on) >= params_.report_surface_share * static_cast<double>(obj.size());
 }
 
-bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& labels,
-                                    ObjectObservation* o) const {
+bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const StereoRig& rig,
+                                    const std::vector<int>& labels, ObjectObservation* o) const {
   if (obj->reported) return true;
   if (obj->static_region) return false;
   if (o->first_sight) {
@@ -525,20 +529,29 @@ bool ObjectTracker::reportWhenMoved(ObjectState* obj, const TrackedFrame& frame,
     obj->first_index = o->earlier.empty() ? frame.index : o->earlier.front().first;
     obj->first_seen = frame.index;
   }
-  // How far its points moved since the first pose: median over its features of this frame.
+  // How far its points moved since the first pose: median over its features of this frame,
+  // in the world and in this image (where the first pose puts them against where they are:
+  // far away, stereo noise moves a static patch's pose by centimetres along the ray, which
+  // the image does not show).
   const SE3 back = obj->T_wo_first * o->T_world_object.inverse();  // world now -> world at the first pose
-  std::vector<double> d;
+  const SE3 T_cw = frame.T_world_camera.inverse();
+  std::vector<double> d, d_px;
   for (int i : o->features) {
     const Feature& f = frame.features[i];
     if (!f.hasDepth() || !f.p_cur.allFinite()) continue;
     const Eigen::Vector3d p = frame.T_world_camera * f.p_cur;
     d.push_back((back * p - p).norm());
+    Eigen::Vector3d a, b;
+    if (projectStereoUvr(rig, f.p_cur, &a) && projectStereoUvr(rig, T_cw * (back * p), &b)) d_px.push_back((a - b).norm());
   }
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
   bool moved = params_.report_min_motion_m <= 0;
-  if (!moved && !d.empty()) {
-    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    moved = d[d.size() / 2] >= params_.report_min_motion_m;
-  }
+  if (!moved && !d.empty())
+    moved = median(d) >= params_.report_min_motion_m &&
+            (params_.report_min_motion_px <= 0 || (!d_px.empty() && median(d_px) >= params_.report_min_motion_px));
   // a pose of its own in too few frames yet (a real object's is found back in the frames before)
   if (frame.index + 1 < obj->first_index + static_cast<std::uint64_t>(params_.report_min_frames)) moved = false;
   // a cluster that is gone again at once (a burst of bad matches) is not an object either

@@ -146,6 +146,50 @@ void ObjectTracker::gateDepth(const TrackedFrame& frame, std::vector<int>* feats
                feats->end());
 }
 
+void ObjectTracker::gateConnected(const TrackedFrame& frame, const std::vector<char>& from_cluster,
+                                  std::vector<int>* feats) const {
+  const int n = static_cast<int>(feats->size());
+  if (params_.coherence_radius_px <= 0 || n < 2) return;
+  // Components linked by image distance and agreeing disparity (as the segmenter splits clusters).
+  const double r2 = params_.coherence_radius_px * params_.coherence_radius_px;
+  std::vector<int> comp(n, -1), size, own;
+  for (int s = 0; s < n; ++s) {
+    if (comp[s] >= 0) continue;
+    const int id = static_cast<int>(size.size());
+    size.push_back(0);
+    own.push_back(0);
+    std::vector<int> stack = {s};
+    comp[s] = id;
+    while (!stack.empty()) {
+      const Feature& a = frame.features[(*feats)[stack.back()]];
+      ++size[id];
+      own[id] += from_cluster[(*feats)[stack.back()]];
+      stack.pop_back();
+      for (int b = 0; b < n; ++b) {
+        if (comp[b] >= 0) continue;
+        const Feature& fb = frame.features[(*feats)[b]];
+        const double du = a.kp.pt.x - fb.kp.pt.x, dv = a.kp.pt.y - fb.kp.pt.y;
+        if (du * du + dv * dv > r2) continue;
+        if (a.hasDepth() && fb.hasDepth()) {
+          const double da = a.kp.pt.x - a.u_right, db = fb.kp.pt.x - fb.u_right;
+          if (std::abs(da - db) > 1.0 + params_.split_disparity_ratio * std::max(da, db)) continue;
+        }
+        comp[b] = id;
+        stack.push_back(b);
+      }
+    }
+  }
+  if (size.size() < 2) return;
+  // the main part: the most motion-cluster features, then the most features
+  int main = 0;
+  for (int c = 1; c < static_cast<int>(size.size()); ++c)
+    if (own[c] > own[main] || (own[c] == own[main] && size[c] > size[main])) main = c;
+  std::vector<int> keep;
+  for (int j = 0; j < n; ++j)
+    if (comp[j] == main || size[comp[j]] >= params_.coherence_min_share * size[main]) keep.push_back((*feats)[j]);
+  *feats = std::move(keep);
+}
+
 // This frame joins the object's window (observations of its stored points), which is then
 // bundle-adjusted; the object's pose is the adjusted newest frame.
 std::vector<long> ObjectTracker::adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,

@@ -45,6 +45,9 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("mid_baseline_frames", &mid_baseline_frames);
   r.readDouble("long_inlier_threshold_px", &long_inlier_threshold_px);
   r.readDouble("report_min_motion_m", &report_min_motion_m);
+  r.readDouble("report_min_motion_px", &report_min_motion_px);
+  r.readDouble("coherence_radius_px", &coherence_radius_px);
+  r.readDouble("coherence_min_share", &coherence_min_share);
   r.readInt("report_max_held_frames", &report_max_held_frames);
   r.readInt("report_min_frames", &report_min_frames);
   r.readInt("report_min_seen_frames", &report_min_seen_frames);
@@ -130,6 +133,10 @@ Status SegmentationParams::check() const {
   need(mid_baseline_frames >= 0 && mid_baseline_frames <= 30, "Segmentation.mid_baseline_frames must be in [0, 30]");
   need(fin(long_inlier_threshold_px) && long_inlier_threshold_px > 0, "Segmentation.long_inlier_threshold_px must be > 0");
   need(fin(report_min_motion_m) && report_min_motion_m >= 0, "Segmentation.report_min_motion_m must be >= 0");
+  need(fin(report_min_motion_px) && report_min_motion_px >= 0, "Segmentation.report_min_motion_px must be >= 0");
+  need(fin(coherence_radius_px) && coherence_radius_px >= 0, "Segmentation.coherence_radius_px must be >= 0");
+  need(fin(coherence_min_share) && coherence_min_share >= 0 && coherence_min_share <= 1,
+       "Segmentation.coherence_min_share must be in [0, 1]");
   need(report_min_frames >= 1 && report_min_frames <= 30, "Segmentation.report_min_frames must be in [1, 30]");
   need(fin(report_surface_share) && report_surface_share >= 0 && report_surface_share <= 1,
        "Segmentation.report_surface_share must be in [0, 1] (0: off)");

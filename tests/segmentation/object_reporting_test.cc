@@ -1,6 +1,7 @@
 // Object reporting rules over synthetic sequences: an object is reported once it has moved,
 // its poses span enough frames, it has been seen often enough, and it is not a patch of a
 // static surface.
+#include <algorithm>
 #include <optional>
 #include <set>
 
@@ -116,6 +117,52 @@ TEST(ObjectTracker, PatchSlidingOnAStaticSurfaceIsNotAnObject) {
   EXPECT_EQ(with.count(1), 0u) << "the sliding patch was reported";
   EXPECT_EQ(with.count(2), 1u) << "the box on the floor was not";
   EXPECT_EQ(reported(0).count(1), 1u) << "without the rule the patch is an object (the test means nothing otherwise)";
+}
+
+// A static patch 7 m away that the segmentation keeps calling a motion of its own (here its
+// features are handed to the tracker as a cluster every frame, with the ego-motion: a bad
+// track set or a long-baseline pass does this on real images). Its pose follows its stereo
+// noise, which at 7 m (0.3 px: 35 cm per point) moves it by centimetres along the ray, and its
+// points "move" more than report_min_motion_m in the world; in the image they stay within a
+// pixel: it is not reported. Without the image-space test it is.
+TEST(ObjectTracker, FarStaticPatchIsNotReportedForItsDepthNoise) {
+  auto reported_frames = [](double min_px) {
+    test::SyntheticSequence seq(61, 0.5);
+    seq.addStatic(500);
+    test::SynthObject patch;  // does not move: gt label 1 only marks its features
+    patch.id = 1;
+    patch.points = test::SyntheticSequence::boxPoints(seq.rng(), 30, 1.0);
+    patch.T_wo0 = test::makePose(0, Eigen::Vector3d(0.5, -0.2, 9.0));
+    seq.addObject(patch);
+    SegmentationParams sp = synthParams();
+    sp.report_min_motion_px = min_px;
+    sp.report_max_held_frames = 40;  // (it is tested in every frame of the run)
+    sp.persist_min_features = 0;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    int frames = 0;
+    for (int f = 0; f < 30; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      if (!s.has_static) continue;
+      MotionCluster c;
+      c.label = static_cast<int>(s.clusters.size());
+      c.T_cur_prev = s.clusters[0].T_cur_prev;
+      for (std::size_t i = 0; i < sf.gt_label.size(); ++i)
+        if (sf.gt_label[i] == 1 && sf.frame.features[i].has_prev) c.features.push_back(static_cast<int>(i));
+      for (MotionCluster& m : s.clusters)
+        m.features.erase(std::remove_if(m.features.begin(), m.features.end(), [&](int i) { return sf.gt_label[i] == 1; }),
+                         m.features.end());
+      for (int i : c.features) s.labels[i] = c.label;
+      s.clusters.push_back(std::move(c));
+      const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+      frames += static_cast<int>(r.objects.size());
+    }
+    return frames;
+  };
+  EXPECT_EQ(reported_frames(3.0), 0) << "the far static patch was reported";
+  EXPECT_GT(reported_frames(0.0), 5) << "without the image-space test it must be (else the test means nothing)";
 }
 
 // The sliding patch again, but only 5 of its features have depth for the object tracker (the

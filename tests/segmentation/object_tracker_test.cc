@@ -522,5 +522,71 @@ TEST(ObjectTracker, PartMovingWithAnObjectJoinsIt) {
   EXPECT_EQ(labels.size(), 1u);
 }
 
+// A driving box's motion cluster also holds, in every frame, up to 4 features of the static world at
+// its depth 120+ px away from it in the image (on real images a few features bridge a cluster to another
+// surface; tracked along, grown from, they spread the object's label there). They are a part
+// of the object not connected to it in the image: they leave it; the box keeps its features.
+TEST(ObjectTracker, FeaturesFarFromTheObjectInItsClusterLeaveIt) {
+  auto run = [](double radius_px) {
+    test::SyntheticSequence seq(63, 0.3);
+    const test::SynthObject box = addStaticAndBox(&seq);
+    SegmentationParams sp = synthParams();
+    sp.report_min_motion_m = 0;
+    sp.coherence_radius_px = radius_px;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::pair<int, int> out{0, 0};  // (stray features labelled with the box's object, box features labelled)
+    for (int f = 0; f < 20; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      int best = -1, best_n = 0;
+      for (std::size_t c = 1; c < s.clusters.size(); ++c) {
+        const int n = static_cast<int>(std::count_if(s.clusters[c].features.begin(), s.clusters[c].features.end(),
+                                                     [&](int i) { return sf.gt_label[i] == 1; }));
+        if (n > best_n) best = static_cast<int>(c), best_n = n;
+      }
+      std::vector<int> stray;
+      if (best > 0) {
+        Eigen::Vector2d centre(0, 0);
+        std::vector<double> z;
+        for (int i : s.clusters[best].features) {
+          centre += Eigen::Vector2d(sf.frame.features[i].kp.pt.x, sf.frame.features[i].kp.pt.y);
+          if (sf.frame.features[i].hasDepth()) z.push_back(sf.frame.features[i].depth);
+        }
+        centre /= static_cast<double>(s.clusters[best].features.size());
+        std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+        // static features at the box's depth (the depth gate would take others out anyway)
+        for (std::size_t i = 0; i < sf.gt_label.size() && stray.size() < 4; ++i) {
+          const Feature& ft = sf.frame.features[i];
+          if (sf.gt_label[i] != 0 || s.labels[i] != 0 || !ft.hasDepth() || std::abs(ft.depth - z[z.size() / 2]) > 0.3) continue;
+          if ((Eigen::Vector2d(ft.kp.pt.x, ft.kp.pt.y) - centre).norm() >= 120) stray.push_back(static_cast<int>(i));
+        }
+        for (int i : stray) {
+          s.clusters[0].features.erase(std::remove(s.clusters[0].features.begin(), s.clusters[0].features.end(), i), s.clusters[0].features.end());
+          s.clusters[best].features.push_back(i);
+          s.labels[i] = s.clusters[best].label;
+        }
+      }
+      const ObjectFrameResult r = tracker.update(sf.frame, s, rig);
+      for (const ObjectObservation& o : r.objects) {
+        int on_box = 0;
+        for (int i : o.features) on_box += sf.gt_label[i] == 1;
+        if (on_box < 10) continue;
+        for (int i : stray) out.first += r.feature_labels[i] == o.id;
+        out.second += on_box;
+      }
+    }
+    return out;
+  };
+  const auto [stray_with, box_with] = run(40);
+  const auto [stray_without, box_without] = run(0);
+  std::printf("stray features with the box's id: %d with the gate, %d without; box features %d / %d\n", stray_with,
+              stray_without, box_with, box_without);
+  EXPECT_EQ(stray_with, 0) << "features far from the box kept its id";
+  EXPECT_GT(stray_without, 30) << "without the gate they keep it (else the test means nothing)";
+  EXPECT_GE(box_with, 0.95 * box_without) << "the box lost its own features";
+}
+
 }  // namespace
 }  // namespace dymslam

@@ -111,6 +111,11 @@ class ObjectTracker {
   std::vector<int> updatePose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const SE3& M,
                               const StereoRig& rig, bool consecutive, const std::vector<char>& claimed);
   void gateDepth(const TrackedFrame& frame, std::vector<int>* feats) const;
+  // An object's features fall into parts linked in the image (coherence_radius_px, agreeing
+  // disparity); parts smaller than coherence_min_share of the main one (the most features of
+  // its motion clusters) are dropped: tracks of another surface that joined it (by growth, or
+  // a cluster bridged to them by a few features) do not stay and grow there.
+  void gateConnected(const TrackedFrame& frame, const std::vector<char>& from_cluster, std::vector<int>* feats) const;
   // Seen in the frame before too: the motion since is refined by direct alignment of the
   // object's pixels (object_photometric.h; T_co_prev is its pose in the frame before): the
   // pose starts from it and the window BA gets it as a measured motion.
@@ -139,10 +144,11 @@ class ObjectTracker {
                     const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
   void recordTracks(const TrackedFrame& frame);
   // Whether `o` goes into the output: once the object's points (its features of this
-  // frame) have moved report_min_motion_m (median) from where its first pose put them; the
+  // frame) have moved report_min_motion_m (median), and report_min_motion_px in the image, from where its first pose put them; the
   // frame that shows it also carries the poses held back before (in o->earlier, as a first
   // sight).
-  bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& labels, ObjectObservation* o) const;
+  bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const StereoRig& rig, const std::vector<int>& labels,
+                       ObjectObservation* o) const;
   bool onStaticSurface(const TrackedFrame& frame, const std::vector<int>& labels, const std::vector<int>& feats) const;
   void coast(const TrackedFrame& frame, ObjectFrameResult* out);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);

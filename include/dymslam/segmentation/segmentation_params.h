@@ -60,6 +60,7 @@ struct SegmentationParams {
   // region and never reported: one whose tracks break the static world (reflections, a
   // repeated texture) fits a motion of its own for a while, but goes nowhere.
   double report_min_motion_m = 0.05;
+  double report_min_motion_px = 3.0;  // ... and in this image (stereo reprojection norm, px; 0: not tested)
   int report_max_held_frames = 15;
   int report_min_frames = 5;  // ... and once its poses span this many frames (back-filled ones included)
   int report_min_seen_frames = 3;  // ... and it has a pose of its own (not back-filled) in this many frames
@@ -108,7 +109,12 @@ struct SegmentationParams {
   double grow_depth_m = 0.2;
   double grow_margin_px = 1.0;
   int grow_window_frames = 8;
-  double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
+  double depth_gate_m = 0.5;
+  // ... and in one connected part in the image: features linked within this radius (px; with
+  // disparities as split_disparity_ratio allows); parts below coherence_min_share of the main
+  // part leave it (0: off)
+  double coherence_radius_px = 40;
+  double coherence_min_share = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
   int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
   int object_ba_iterations = 5;
   // Object pose refinement and window BA: stereo residual (u_l, v, k * disparity), see
