@@ -71,6 +71,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readInt("mask_backfill_refresh_keyframes", &mask_backfill_refresh_keyframes);
   r.readBool("mask_backfill_align", &mask_backfill_align);
   r.readInt("mask_backfill_outline_frames", &mask_backfill_outline_frames);
+  r.readInt("object_min_age_frames", &object_min_age_frames);
   r.readDouble("mask_backfill_align_max_px", &mask_backfill_align_max_px);
   r.readDouble("mask_backfill_align_min_gain", &mask_backfill_align_min_gain);
   r.readDouble("stray_max_share", &stray_max_share);
@@ -154,6 +155,7 @@ Status DenseParams::check() const {
   need(mask_backfill_frames >= 0 && mask_backfill_frames <= 200, "Dense.mask_backfill_frames must be in [0, 200]");
   need(mask_backfill_outline_frames >= 0 && mask_backfill_outline_frames <= 200,
        "Dense.mask_backfill_outline_frames must be in [0, 200]");
+  need(object_min_age_frames >= 0 && object_min_age_frames <= 100, "Dense.object_min_age_frames must be in [0, 100]");
   need(std::isfinite(fill_hole_max_share) && fill_hole_max_share >= 0 && fill_hole_max_share <= 1,
        "Dense.fill_hole_max_share must be in [0, 1]");
   need(mask_backfill_refresh_keyframes >= 0 && mask_backfill_refresh_keyframes <= 50,

@@ -73,6 +73,9 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         bw = weight;
         best = id;
       }
+    // (an object not seen in the frame before is taken up again only by a cluster big enough to relocalise it)
+    const bool lost_before = best > 0 && objects_[id_index.at(best)].last_seen + 1 < frame.index;
+    if (lost_before && static_cast<int>(mc.features.size()) < params_.reacquire_min_features) best = -1;
     if (best > 0 && bw >= params_.min_vote_weight && bw >= 0.5 * v_static) {
       votes.push_back({static_cast<int>(c), id_index.at(best), bw});
       voted[c] = id_index.at(best);
@@ -136,6 +139,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     // score (distance / radius)^2 + (velocity difference / tolerance)^2 must be <= 1, and the
     // lost object with the lowest score takes the cluster.
     double best_score = std::numeric_limits<double>::infinity();
+    if (static_cast<int>(mc.features.size()) < params_.reacquire_min_features) lost.clear();
     for (int k : lost) {
       const double gap = static_cast<double>(std::min<std::uint64_t>(frame.index - objects_[k].last_seen, 30));
       const Eigen::Vector3d pred = objects_[k].c_world + objects_[k].v_world * gap;
@@ -260,6 +264,16 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     }
     const std::size_t n_cluster_feats = feats.size();
     feats.insert(feats.end(), sticky[k].begin(), sticky[k].end());
+    if (has_cluster && obj.initialised && !obj.reported &&
+        frame.index > obj.last_seen + static_cast<std::uint64_t>(params_.persist_max_gap) &&
+        obj.frames_seen < params_.report_min_seen_frames && !obj.static_region) {
+      // A new object lost again at once for longer than persistence bridges (found from a few
+      // features): what it had is too little to fill the gap with; it starts again here (its
+      // poses found back from here).
+      const int id = obj.id;
+      obj = ObjectState();
+      obj.id = id;
+    }
     ObjectObservation o;
     o.id = obj.id;
     o.first_sight = !obj.initialised;

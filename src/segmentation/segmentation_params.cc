@@ -92,6 +92,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("vote_decay", &vote_decay);
   r.readDouble("min_vote_weight", &min_vote_weight);
   r.readInt("min_object_features", &min_object_features);
+  r.readInt("reacquire_min_features", &reacquire_min_features);
   r.readInt("confirm_frames", &confirm_frames);
   r.readInt("confirm_window_frames", &confirm_window_frames);
   r.readInt("relocalise_min_inliers", &relocalise_min_inliers);
@@ -184,6 +185,7 @@ Status SegmentationParams::check() const {
   need(fin(vote_decay) && vote_decay > 0 && vote_decay <= 1, "Segmentation.vote_decay must be in (0, 1]");
   need(fin(min_vote_weight) && min_vote_weight >= 0, "Segmentation.min_vote_weight must be >= 0");
   need(min_object_features >= 3, "Segmentation.min_object_features must be >= 3");
+  need(reacquire_min_features >= 3, "Segmentation.reacquire_min_features must be >= 3");
   need(relocalise_min_inliers >= 3, "Segmentation.relocalise_min_inliers must be >= 3");
   need(confirm_frames >= 1 && confirm_frames <= 30, "Segmentation.confirm_frames must be in [1, 30]");
   need(confirm_window_frames >= 1 && confirm_window_frames <= 30, "Segmentation.confirm_window_frames must be in [1, 30]");

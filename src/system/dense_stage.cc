@@ -72,6 +72,7 @@ void DenseStage::process(const FrameMsg& msg) {
   }
   if (msg.objects) {  // poses recovered for earlier frames: for the back-fill and the motion check
     for (const auto& o : msg.objects->objects) {
+      first_output_.emplace(o.id, msg.index);
       if (o.earlier.empty()) continue;
       if (params_.mask_backfill_frames > 0) backfill_pending_[o.id] = backfill_pending_[o.id] || o.first_sight;
       for (const auto& [idx, T_wo] : o.earlier) {
@@ -283,7 +284,8 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   };
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
-    if (keyframe && !o.predicted) {  // (a predicted object's region is moved from its last keyframe)
+    // (a predicted object's region is moved from its last keyframe; a young one's waits)
+    if (keyframe && !o.predicted && !young(o.id, msg.index)) {
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride,
@@ -474,13 +476,19 @@ void DenseStage::refreshBackfill() {
   }
 }
 
+bool DenseStage::young(int id, std::uint64_t index) const {
+  const auto it = first_output_.find(id);
+  return it != first_output_.end() && index < it->second + static_cast<std::uint64_t>(params_.object_min_age_frames);
+}
+
 void DenseStage::fuseKeyframe(const FrameMsg& msg, const cv::Mat& depth, const cv::Mat& labels) {
   ScopedTimer t(profiler_, "dense.fusion");
   const SE3& T_wc = msg.frame->T_world_camera;
   static_map_->update(depth, msg.left, labels, T_wc, rig_);
   if (msg.objects) {
     for (const auto& o : msg.objects->objects) {
-      if (o.predicted) continue;  // its pixels are its last keyframe's, moved with a prediction
+      // its pixels are its last keyframe's, moved with a prediction; or a young object's
+      if (o.predicted || young(o.id, msg.index)) continue;
       auto& model = models_[o.id];
       if (!model) model = std::make_unique<ObjectModel>(o.id, params_);
       model->integrate(depth, msg.left, labels, T_wc, o.T_world_object, rig_);

@@ -148,6 +148,8 @@ class DenseStage {
     cv::Mat left, right;                // the input pair (mask_backfill_outline_frames)
   };
   std::map<std::uint64_t, KeptMask> kept_masks_;  // the last mask_backfill_frames frames
+  std::map<int, std::uint64_t> first_output_;     // object id -> the first frame it came with
+  bool young(int id, std::uint64_t index) const;  // within object_min_age_frames of that
   std::map<int, bool> backfill_pending_;          // objects with recovered poses awaiting a keyframe mask (true: new ones)
   struct Refresh {
     std::uint64_t before = 0;  // the keyframe that back-filled them

@@ -113,6 +113,10 @@ struct DenseParams {
   // disparity around the object: the model, seen later, may lack the faces seen then (0: off;
   // the input pairs of those frames are kept, about 1 MB each at 672x376).
   int mask_backfill_outline_frames = 45;
+  // A keyframe in the first object_min_age_frames frames of an object's output keeps no mask of
+  // it (moved to the next frames, back-filled) and adds nothing to its model: its first labels
+  // come from the few features of a young object (0: from its first frame).
+  int object_min_age_frames = 4;
   double stray_max_share = 0.1;   // pieces of an object's mask below this share of its largest piece ...
   double stray_min_gap_px = 5.0;  // ... and farther than this from it become static (0 share: off)
   double fill_hole_max_share = 0.25;  // static holes in an object's mask up to this share of its area join it (0: off)

@@ -45,7 +45,8 @@ struct SegmentationParams {
   int window_keyframes = 4;         // vote over the previous frame and this many keyframes
   double vote_decay = 0.6;          // weight of the k-th older snapshot: decay^k
   double min_vote_weight = 2.0;     // weighted track votes a known object needs
-  int min_object_features = 8;      // smaller clusters never become objects
+  int min_object_features = 6;      // smaller clusters never become objects
+  int reacquire_min_features = 8;   // ... nor take up again an object not seen in the frame before
   int backfill_frames = 45;         // on first sight, poses of up to this many frames before (0: none; <= 60)
   int backfill_min_features = 5;    // ... back while this many of its points are tracked there and fit (>= 3)
   // going back, tracks that ended earlier, this near its points and moving with it, join the object (0: off)
