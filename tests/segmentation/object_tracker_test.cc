@@ -588,5 +588,90 @@ TEST(ObjectTracker, FeaturesFarFromTheObjectInItsClusterLeaveIt) {
   EXPECT_GE(box_with, 0.95 * box_without) << "the box lost its own features";
 }
 
+// A new object seen in two frames only (too few to be reported) is hidden for 11 frames, longer
+// than persistence bridges. What it had is too little to fill the gap with (on real images: a
+// few features, a poor pose): it starts again when found again, and no pose of the hidden
+// frames is reported. When two frames are enough to keep it (report_min_seen_frames 2), it
+// is taken up again and the gap is filled (the test would mean nothing otherwise).
+TEST(ObjectTracker, NewObjectLostAtOnceStartsAgainWhenFoundAgain) {
+  auto reported_frames = [](int min_seen) {
+    test::SyntheticSequence seq(65, 0.3);
+    seq.addStatic(500);
+    test::SynthObject box = test::drivingBox(seq.rng(), 1, 80);
+    box.hidden_from = 4;
+    box.hidden_to = 14;
+    seq.addObject(box);
+    SegmentationParams sp = synthParams();
+    sp.report_min_seen_frames = min_seen;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::set<std::uint64_t> frames;
+    for (int f = 0; f < 25; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      for (const ObjectObservation& o : tracker.update(sf.frame, seg.segment(sf.frame, rig), rig).objects) {
+        frames.insert(static_cast<std::uint64_t>(f));
+        for (const auto& e : o.earlier) frames.insert(e.first);
+      }
+    }
+    return frames;
+  };
+  const auto in_gap = [](const std::set<std::uint64_t>& s) {
+    return std::count_if(s.begin(), s.end(), [](std::uint64_t f) { return f >= 4 && f <= 14; });
+  };
+  const std::set<std::uint64_t> with = reported_frames(3), without = reported_frames(2);
+  std::printf("frames reported (hidden ones): %zu (%ld) started again, %zu (%ld) kept\n", with.size(),
+              static_cast<long>(in_gap(with)), without.size(), static_cast<long>(in_gap(without)));
+  EXPECT_EQ(in_gap(with), 0) << "poses of the hidden frames were reported";
+  EXPECT_GE(with.size(), 8u) << "the object was not reported after it was found again";
+  EXPECT_GT(in_gap(without), 5) << "kept, the gap is filled (else the test means nothing)";
+}
+
+// A box hidden for 4 frames comes back; in its first frame with a motion cluster (its tracks
+// start again) that cluster has only 6 of its features (on real images: at the edge of the
+// occluder; the pose from them was 22 cm off). A cluster that small does not take up the lost object (reacquire_min_features 8):
+// the next frame's full cluster does, with the same id. With reacquire_min_features 6 the
+// small one takes it up.
+TEST(ObjectTracker, SmallClusterDoesNotTakeUpALostObject) {
+  auto run = [](int min_features) {
+    test::SyntheticSequence seq(67, 0.3);
+    seq.addStatic(500);
+    test::SynthObject box = test::drivingBox(seq.rng(), 1, 80);
+    box.hidden_from = 9;
+    box.hidden_to = 12;
+    seq.addObject(box);
+    SegmentationParams sp = synthParams();
+    sp.report_min_motion_m = 0;
+    sp.reacquire_min_features = min_features;
+    MotionSegmenter seg(sp);
+    ObjectTracker tracker(sp);
+    const StereoRig rig = test::devRig();
+    std::map<int, std::set<int>> ids;  // frame -> ids output with a pose of their own
+    for (int f = 0; f < 18; ++f) {
+      const test::SynthFrame sf = seq.frame(f);
+      SegmentationResult s = seg.segment(sf.frame, rig);
+      if (f == 14)  // its first cluster back keeps 6 of its features
+        for (MotionCluster& c : s.clusters)
+          if (c.label > 0 && std::count_if(c.features.begin(), c.features.end(), [&](int i) { return sf.gt_label[i] == 1; }) > 6) {
+            std::vector<int> keep;
+            for (int i : c.features)
+              if (sf.gt_label[i] == 1 && keep.size() < 6) keep.push_back(i);
+              else s.labels[i] = -1;
+            c.features = keep;
+          }
+      for (const ObjectObservation& o : tracker.update(sf.frame, s, rig).objects)
+        if (!o.predicted && !o.persisted) ids[f].insert(o.id);
+    }
+    return ids;
+  };
+  std::map<int, std::set<int>> with = run(8), without = run(6);
+  ASSERT_EQ(with[8].size(), 1u) << "the box was not tracked before it was hidden";
+  const int id = *with[8].begin();
+  EXPECT_EQ(with[14].count(id), 0u) << "the 6-feature cluster took up the lost box";
+  EXPECT_EQ(with[15].count(id), 1u) << "the full cluster did not take it up with its id";
+  ASSERT_EQ(without[8].size(), 1u);
+  EXPECT_EQ(without[14].count(*without[8].begin()), 1u) << "with 6 the small cluster takes it up (else the test means nothing)";
+}
+
 }  // namespace
 }  // namespace dymslam
