@@ -64,6 +64,7 @@ Status DenseParams::load(const cv::FileNode& node) {
   r.readBool("warp_keyframe_masks", &warp_keyframe_masks);
   r.readInt("warp_max_age", &warp_max_age);
   r.readInt("warp_stride", &warp_stride);
+  r.readInt("warp_close", &warp_close);
   r.readDouble("warp_occlusion_margin_m", &warp_occlusion_margin_m);
   r.readDouble("warp_photo_max_diff", &warp_photo_max_diff);
   r.readDouble("warp_photo_min_share", &warp_photo_min_share);
@@ -147,6 +148,7 @@ Status DenseParams::check() const {
        "Dense.projected_mask_fill_depth_m must be >= 0");
   need(warp_max_age >= 1 && warp_max_age <= 100, "Dense.warp_max_age must be in [1, 100]");
   need(warp_stride >= 1 && warp_stride <= 8, "Dense.warp_stride must be in [1, 8]");
+  need(warp_close >= 1 && warp_close <= 31 && warp_close % 2 == 1, "Dense.warp_close must be odd, in [1, 31]");
   need(std::isfinite(warp_occlusion_margin_m) && warp_occlusion_margin_m >= 0,
        "Dense.warp_occlusion_margin_m must be >= 0 (0: off)");
   need(std::isfinite(warp_photo_max_diff) && warp_photo_max_diff >= 0, "Dense.warp_photo_max_diff must be >= 0 (0: off)");

@@ -252,7 +252,7 @@ void DenseStage::cropToObjectExtents(const FrameMsg& msg, const cv::Mat& depth, 
 }
 
 cv::Mat DenseStage::warpedMask(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object) const {
-  return projectModelMask(points_object, T_camera_object, rig_, 0.0, std::max(1, params_.warp_stride / 2), 3);
+  return projectModelMask(points_object, T_camera_object, rig_, 0.0, std::max(1, params_.warp_stride / 2), params_.warp_close);
 }
 
 cv::Mat DenseStage::warpedMaskBehindStatic(const std::vector<Eigen::Vector3f>& points_object, const SE3& T_camera_object,

@@ -160,7 +160,7 @@ struct System::Impl {
   }
 
   // The newest labels from the segmentation; threaded with wait_for_labels, those of the last
-  // frame sent to it (waiting up to 0.5 s: the run goes on without them rather than stall).
+  // frame sent to it (waiting up to labels_wait_ms: the run goes on without them rather than stall).
   void applyLabels() {
     std::optional<LabelsMsg> l = labels_feedback->tryPopLatest();
     if (l) {
@@ -168,7 +168,7 @@ struct System::Impl {
       labels_index = (*l)->index;
     }
     if (options.sequential || !params.wait_for_labels || !last_sent) return;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(params.labels_wait_ms);
     while ((!labels_index || *labels_index < *last_sent) && std::chrono::steady_clock::now() < deadline) {
       if (auto m = labels_feedback->popFor(std::chrono::milliseconds(20))) {
         tracker.setStaticLabels((*m)->labels);

@@ -57,6 +57,8 @@ Status SystemParams::load(const cv::FileNode& root) {
   else queue_capacity = static_cast<std::size_t>(capacity);
   r.readBool("local_mapping", &local_mapping);
   r.readBool("wait_for_labels", &wait_for_labels);
+  r.readInt("labels_wait_ms", &labels_wait_ms);
+  if (labels_wait_ms < 1) r.fail("labels_wait_ms", "must be >= 1");
   r.readBool("map_feedback", &map_feedback);
   r.readInt("mapping_min_frames", &mapping_min_frames);
   if (mapping_min_frames < 1) r.fail("mapping_min_frames", "must be >= 1");

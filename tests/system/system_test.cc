@@ -46,7 +46,12 @@ RunResult runSystem(const std::string& out, bool sequential, std::size_t frames,
   opts.on_camera_pose = [&camera_calls](std::uint64_t, double, bool) { camera_calls.fetch_add(1); };
   opts.on_pose = [&calls](std::uint64_t, double, bool) { calls.fetch_add(1); };
   {
-    System system((*seq)->rig(), SystemParams{}, opts, writer->get(), &profiler);
+    SystemParams params;
+    // Threaded, tracking waits for the labels of the frame before as long as they take (on a
+    // loaded machine the segmentation of a frame can take longer than the live default, and
+    // tracking then goes on with older labels: its poses would differ from the sequential run's).
+    params.labels_wait_ms = 60000;
+    System system((*seq)->rig(), params, opts, writer->get(), &profiler);
     EXPECT_TRUE(system.start());
     for (std::size_t i = 0; i < frames; ++i) {
       if (i == stop_after) {

@@ -46,9 +46,11 @@ struct SystemParams {
   int dense_nice = 5;              // System.dense_nice: the dense thread's nice increment (Linux; 0: none),
                                    // so that tracking and segmentation get the cores first
   bool local_mapping = true;       // System.local_mapping: run the local-mapping (BA) stage
-  // System.wait_for_labels: threaded, tracking waits (up to 0.5 s) for the segmentation's labels of
-  // the frame before, as the sequential mode has them (slow objects need them fresh).
+  // System.wait_for_labels: threaded, tracking waits (up to System.labels_wait_ms) for the
+  // segmentation's labels of the frame before, as the sequential mode has them (slow objects
+  // need them fresh); past that it goes on with older ones rather than stall.
   bool wait_for_labels = true;
+  int labels_wait_ms = 500;
   // System.map_feedback: tracking takes the BA-refined points. Off by default: on the
   // dev sequences the tracker's own per-frame fusion of every observation is already
   // more accurate than the keyframe-only BA (see README "Status").
