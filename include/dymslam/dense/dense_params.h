@@ -82,7 +82,8 @@ struct DenseParams {
   bool warp_keyframe_masks = true;
   int warp_max_age = 10;                 // keyframe masks older than this many frames are not used
   int warp_stride = 2;                   // every n-th keyframe pixel is warped
-  int warp_close = 3;                    // the moved pixels' mask closed with this kernel (px, odd)
+  int warp_close = 7;                    // the moved pixels' mask closed with this kernel (px, odd): fills the
+                                         // gaps of the strided, photo-checked pixels
   // ... and leaves the pixels where the last keyframe's static surface or another object's
   // keyframe pixels, seen from this frame, lie this much in front of it (it moved behind
   // something; 0: off).
