@@ -44,6 +44,8 @@ TEST(DenseParams, ReportsEveryBadKey) {
   p.boundary_support_radius = -1;
   p.boundary_sigma_inv_depth = 0;
   p.stray_max_share = 2;
+  p.warp_close = 4;
+  p.object_min_age_frames = -1;
   const Status c = p.check();
   EXPECT_NE(c.message().find("Dense.num_disparities"), std::string::npos) << c.message();
   EXPECT_NE(c.message().find("Dense.block_size"), std::string::npos) << c.message();
@@ -51,7 +53,8 @@ TEST(DenseParams, ReportsEveryBadKey) {
   for (const char* key : {"Dense.motion_check_ratio", "Dense.motion_check_gap", "Dense.mask_backfill_frames", "Dense.mask_backfill_refresh_keyframes",
                           "Dense.mask_backfill_outline_frames",
                           "Dense.warp_occlusion_margin_m", "Dense.boundary_patch_radius", "Dense.boundary_support_radius",
-                          "Dense.boundary_sigma_inv_depth", "Dense.stray_max_share"})
+                          "Dense.boundary_sigma_inv_depth", "Dense.stray_max_share", "Dense.warp_close",
+                          "Dense.object_min_age_frames"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 

@@ -174,10 +174,11 @@ TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
   const std::string path = tmp("params.yaml");
   ASSERT_TRUE(writeFileAtomic(path,
                               "%YAML:1.0\nSystem.queue_capacity: 0\nSystem.local_mapping: 2\n"
-                              "System.mapping_min_frames: 0\nSystem.dense_nice: 30\n"));
+                              "System.mapping_min_frames: 0\nSystem.dense_nice: 30\nSystem.labels_wait_ms: 0\n"));
   auto p = loadSystemParams(path);
   ASSERT_FALSE(p.ok());
-  for (const char* key : {"System.queue_capacity", "System.local_mapping", "System.mapping_min_frames", "System.dense_nice"})
+  for (const char* key : {"System.queue_capacity", "System.local_mapping", "System.mapping_min_frames", "System.dense_nice",
+                          "System.labels_wait_ms"})
     EXPECT_NE(p.message().find(key), std::string::npos) << key << ": " << p.message();
   ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.local_mapping: 0\nSystem.map_feedback: 1\n"));
   auto q = loadSystemParams(path);
