@@ -1,0 +1,137 @@
+// The dense stage on a ray-cast stereo scene: a textured box 2 m ahead of a textured wall,
+// turning 2° per frame, its features labelled object 1 from the first frame on.
+#include "dense_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "common/dev_rig.h"
+#include "common/temp_dir.h"
+
+namespace dymslam {
+namespace {
+
+// Smooth value noise on a 2 cm lattice (trilinear), 0..255.
+double texture(const Eigen::Vector3d& p, std::uint32_t seed) {
+  const Eigen::Vector3d q = p / 0.02;
+  const Eigen::Vector3d f(std::floor(q.x()), std::floor(q.y()), std::floor(q.z()));
+  const Eigen::Vector3d t = q - f;
+  auto lattice = [&](int x, int y, int z) {
+    std::uint32_t h = seed ^ (static_cast<std::uint32_t>(x) * 73856093u) ^ (static_cast<std::uint32_t>(y) * 19349663u) ^
+                      (static_cast<std::uint32_t>(z) * 83492791u);
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    h ^= h >> 15;
+    return static_cast<double>(h % 256u);
+  };
+  double v = 0;
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const double w = (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
+    v += w * lattice(static_cast<int>(f.x()) + dx, static_cast<int>(f.y()) + dy, static_cast<int>(f.z()) + dz);
+  }
+  return v;
+}
+
+std::optional<double> hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double half) {
+  double t0 = 0, t1 = 1e9;
+  for (int k = 0; k < 3; ++k) {
+    const double a = (-half - o[k]) / d[k], b = (half - o[k]) / d[k];
+    t0 = std::max(t0, std::min(a, b));
+    t1 = std::min(t1, std::max(a, b));
+  }
+  if (t0 > t1 || t0 <= 0) return std::nullopt;
+  return t0;
+}
+
+const StereoRig kRig = test::centredRig(320, 240, 300, 0.12);
+
+SE3 boxPose(int frame) {  // T_camera_object = T_world_object (the camera stays at the origin)
+  SE3 T = SE3::Identity();
+  T.linear() = Eigen::AngleAxisd(frame * 2.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0, 0, 2.0);
+  return T;
+}
+
+// The BGR image of the camera at x = cam_x; `object`: where it sees the box.
+cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) {
+  cv::Mat grey(kRig.height, kRig.width, CV_8U), obj(kRig.height, kRig.width, CV_8U, cv::Scalar(0));
+  const SE3 T_oc = T_co.inverse();
+  for (int v = 0; v < kRig.height; ++v)
+    for (int u = 0; u < kRig.width; ++u) {
+      const Eigen::Vector3d o(cam_x, 0, 0), d((u - kRig.cx) / kRig.fx, (v - kRig.cy) / kRig.fy, 1.0);
+      double val = texture(o + (3.5 / d.z()) * d, 11);
+      const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
+      if (auto t = hitBox(oo, dd, 0.25)) {
+        val = texture(oo + *t * dd, 37);
+        obj.at<std::uint8_t>(v, u) = 255;
+      }
+      grey.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
+    }
+  if (object) *object = obj;
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+FrameMsg frameMsg(int f) {
+  FrameMsg m;
+  m.index = static_cast<std::uint64_t>(f);
+  m.timestamp = f / 15.0;
+  cv::Mat object;
+  m.left = render(boxPose(f), 0, &object);
+  m.right = render(boxPose(f), kRig.baseline);
+  auto frame = std::make_shared<TrackedFrame>();
+  frame->index = m.index;
+  frame->is_keyframe = f % 6 == 0;
+  for (int v = 8; v < kRig.height - 8; v += 12)  // "features" on a grid, labelled from the truth
+    for (int u = 8; u < kRig.width - 8; u += 12) {
+      Feature ft;
+      ft.kp.pt = cv::Point2f(static_cast<float>(u), static_cast<float>(v));
+      ft.label = object.at<std::uint8_t>(v, u) ? 1 : 0;
+      frame->features.push_back(ft);
+    }
+  m.frame = frame;
+  auto objects = std::make_shared<ObjectFrameResult>();
+  objects->frame_index = m.index;
+  ObjectObservation o;
+  o.id = 1;
+  o.T_world_object = o.T_camera_object = boxPose(f);
+  o.first_sight = f == 0;
+  objects->objects.push_back(o);
+  m.objects = objects;
+  return m;
+}
+
+// A keyframe in an object's first object_min_age_frames frames adds nothing to its model (its
+// first labels come from the few features of a young object); the next keyframe does. With 0
+// the first keyframe builds it.
+TEST(DenseStage, YoungObjectGetsNoModelFromItsFirstKeyframe) {
+  const std::string base = test::uniqueTempDir("dymslam_dense_stage_test");
+  auto has_model = [&](int min_age, int frames) {
+    const std::string out = base + "/age" + std::to_string(min_age) + "_" + std::to_string(frames);
+    std::filesystem::create_directories(out + "/objects/1");
+    DenseParams params;
+    params.object_min_age_frames = min_age;
+    DenseStageOptions opts;
+    opts.output_dir = out;
+    opts.save_every_keyframes = 0;
+    Profiler profiler;
+    DenseStage stage(kRig, params, opts, &profiler);
+    for (int f = 0; f < frames; ++f) stage.process(frameMsg(f));
+    stage.saveMaps();
+    return std::filesystem::exists(out + "/objects/1/model.ply");
+  };
+  EXPECT_FALSE(has_model(4, 6)) << "the keyframe of its first frame built the young object's model";
+  EXPECT_TRUE(has_model(4, 7)) << "the keyframe 6 frames on did not";
+  EXPECT_TRUE(has_model(0, 1)) << "with 0 the first keyframe builds it (else the test means nothing)";
+}
+
+}  // namespace
+}  // namespace dymslam
