@@ -10,49 +10,13 @@
 #include <gtest/gtest.h>
 
 #include "common/dev_rig.h"
+#include "common/ray_cast.h"
 #include "dymslam/segmentation/object_photometric.h"
 
 namespace dymslam {
 namespace {
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
-
-// Smooth value noise on a 2 cm lattice (trilinear), 0..255.
-double texture(const Eigen::Vector3d& p, std::uint32_t seed) {
-  const double s = 0.02;
-  const Eigen::Vector3d q = p / s;
-  const Eigen::Vector3d f(std::floor(q.x()), std::floor(q.y()), std::floor(q.z()));
-  const Eigen::Vector3d t = q - f;
-  auto lattice = [&](int x, int y, int z) {
-    std::uint32_t h = seed ^ (static_cast<std::uint32_t>(x) * 73856093u) ^ (static_cast<std::uint32_t>(y) * 19349663u) ^
-                      (static_cast<std::uint32_t>(z) * 83492791u);
-    h ^= h >> 13;
-    h *= 0x5bd1e995u;
-    h ^= h >> 15;
-    return static_cast<double>(h % 256u);
-  };
-  double v = 0;
-  for (int dz = 0; dz <= 1; ++dz)
-    for (int dy = 0; dy <= 1; ++dy)
-      for (int dx = 0; dx <= 1; ++dx) {
-        const double w = (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
-        v += w * lattice(static_cast<int>(f.x()) + dx, static_cast<int>(f.y()) + dy, static_cast<int>(f.z()) + dz);
-      }
-  return v;
-}
-
-// Ray (origin o, direction d) against the axis-aligned box [lo, hi]: the entry distance.
-std::optional<double> hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
-                             const Eigen::Vector3d& hi) {
-  double t0 = 0, t1 = 1e9;
-  for (int k = 0; k < 3; ++k) {
-    const double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
-    t0 = std::max(t0, std::min(a, b));
-    t1 = std::min(t1, std::max(a, b));
-  }
-  if (t0 > t1 || t0 <= 0) return std::nullopt;
-  return t0;
-}
 
 struct Scene {
   StereoRig rig = test::centredRig(320, 240, 300, 0.12);
@@ -75,15 +39,15 @@ struct Scene {
       for (int u = 0; u < rig.width; ++u) {
         const Eigen::Vector3d o(cam_x, 0, 0), d((u - rig.cx) / rig.fx, (v - rig.cy) / rig.fy, 1.0);
         double best = (wall_z - o.z()) / d.z();
-        double val = texture(o + best * d, 11);
-        if (auto t = hitBox(o, d, ped_lo, ped_hi); t && *t < best) {
+        double val = test::valueNoise(o + best * d, 11);
+        if (auto t = test::hitBox(o, d, ped_lo, ped_hi); t && *t < best) {
           best = *t;
-          val = texture(o + best * d, 23);
+          val = test::valueNoise(o + best * d, 23);
         }
         const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
-        if (auto t = hitBox(oo, dd, -half, half); t && *t < best) {
+        if (auto t = test::hitBox(oo, dd, -half, half); t && *t < best) {
           best = *t;
-          val = texture(oo + best * dd, 37);
+          val = test::valueNoise(oo + best * dd, 37);
           obj.at<std::uint8_t>(v, u) = 255;
         }
         img.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
@@ -117,7 +81,7 @@ Case makeCase(const Scene& s, double turn_deg) {
     const int v = std::uniform_int_distribution<int>(0, s.rig.height - 1)(rng);
     if (!mask.at<std::uint8_t>(v, u)) continue;
     const Eigen::Vector3d d((u - s.rig.cx) / s.rig.fx, (v - s.rig.cy) / s.rig.fy, 1.0);
-    const auto t = hitBox(T_oc.translation(), T_oc.linear() * d, -s.half, s.half);
+    const auto t = test::hitBox(T_oc.translation(), T_oc.linear() * d, -s.half, s.half);
     if (!t) continue;
     c.points.emplace_back(static_cast<float>(u), static_cast<float>(v));
     c.disparities.push_back(static_cast<float>(s.rig.bf() / (*t * d.z())));

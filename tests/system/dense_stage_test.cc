@@ -12,43 +12,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/dev_rig.h"
+#include "common/ray_cast.h"
 #include "common/temp_dir.h"
 
 namespace dymslam {
 namespace {
-
-// Smooth value noise on a 2 cm lattice (trilinear), 0..255.
-double texture(const Eigen::Vector3d& p, std::uint32_t seed) {
-  const Eigen::Vector3d q = p / 0.02;
-  const Eigen::Vector3d f(std::floor(q.x()), std::floor(q.y()), std::floor(q.z()));
-  const Eigen::Vector3d t = q - f;
-  auto lattice = [&](int x, int y, int z) {
-    std::uint32_t h = seed ^ (static_cast<std::uint32_t>(x) * 73856093u) ^ (static_cast<std::uint32_t>(y) * 19349663u) ^
-                      (static_cast<std::uint32_t>(z) * 83492791u);
-    h ^= h >> 13;
-    h *= 0x5bd1e995u;
-    h ^= h >> 15;
-    return static_cast<double>(h % 256u);
-  };
-  double v = 0;
-  for (int c = 0; c < 8; ++c) {
-    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    const double w = (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
-    v += w * lattice(static_cast<int>(f.x()) + dx, static_cast<int>(f.y()) + dy, static_cast<int>(f.z()) + dz);
-  }
-  return v;
-}
-
-std::optional<double> hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double half) {
-  double t0 = 0, t1 = 1e9;
-  for (int k = 0; k < 3; ++k) {
-    const double a = (-half - o[k]) / d[k], b = (half - o[k]) / d[k];
-    t0 = std::max(t0, std::min(a, b));
-    t1 = std::min(t1, std::max(a, b));
-  }
-  if (t0 > t1 || t0 <= 0) return std::nullopt;
-  return t0;
-}
 
 const StereoRig kRig = test::centredRig(320, 240, 300, 0.12);
 
@@ -66,10 +34,10 @@ cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) {
   for (int v = 0; v < kRig.height; ++v)
     for (int u = 0; u < kRig.width; ++u) {
       const Eigen::Vector3d o(cam_x, 0, 0), d((u - kRig.cx) / kRig.fx, (v - kRig.cy) / kRig.fy, 1.0);
-      double val = texture(o + (3.5 / d.z()) * d, 11);
+      double val = test::valueNoise(o + (3.5 / d.z()) * d, 11);
       const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
-      if (auto t = hitBox(oo, dd, 0.25)) {
-        val = texture(oo + *t * dd, 37);
+      if (auto t = test::hitBox(oo, dd, Eigen::Vector3d::Constant(-0.25), Eigen::Vector3d::Constant(0.25))) {
+        val = test::valueNoise(oo + *t * dd, 37);
         obj.at<std::uint8_t>(v, u) = 255;
       }
       grey.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
