@@ -144,9 +144,9 @@ class ObjectTracker {
                     const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
   void recordTracks(const TrackedFrame& frame);
   // Whether `o` goes into the output: once the object's points (its features of this
-  // frame) have moved report_min_motion_m (median), and report_min_motion_px in the image, from where its first pose put them; the
-  // frame that shows it also carries the poses held back before (in o->earlier, as a first
-  // sight).
+  // frame) have moved report_min_motion_m (median), and report_min_motion_px in the image,
+  // from where its first pose put them; the frame that shows it also carries the poses held
+  // back before (in o->earlier, as a first sight).
   bool reportWhenMoved(ObjectState* obj, const TrackedFrame& frame, const StereoRig& rig, const std::vector<int>& labels,
                        ObjectObservation* o) const;
   bool onStaticSurface(const TrackedFrame& frame, const std::vector<int>& labels, const std::vector<int>& feats) const;

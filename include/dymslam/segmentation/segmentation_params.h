@@ -110,12 +110,12 @@ struct SegmentationParams {
   double grow_depth_m = 0.2;
   double grow_margin_px = 1.0;
   int grow_window_frames = 8;
-  double depth_gate_m = 0.5;
+  double depth_gate_m = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
   // ... and in one connected part in the image: features linked within this radius (px; with
   // disparities as split_disparity_ratio allows); parts below coherence_min_share of the main
   // part leave it (0: off)
   double coherence_radius_px = 40;
-  double coherence_min_share = 0.5;        // an object's features within this of its median depth, or 3 robust sigmas (0: off)
+  double coherence_min_share = 0.5;
   int object_ba_window = 8;         // frames of each object's local bundle adjustment (< 3: off)
   int object_ba_iterations = 5;
   // Object pose refinement and window BA: stereo residual (u_l, v, k * disparity), see
