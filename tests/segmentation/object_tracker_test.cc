@@ -407,30 +407,35 @@ TEST(ObjectTracker, ObjectIsCoastedThroughTheFirstFramesItIsNotSeen) {
   }
 }
 
-// A part of an object that comes into view later and that the engine keeps in a motion
-// cluster of its own, too far from the object's centroid to be taken for a fragment of it
-// (an elongated object), would become a second object; it moves with the object, so it
-// joins it when it is about to be reported, and its clusters, whose tracks now vote for the
-// object, stay with it.
+// A box driving at `speed` m per frame (id 1; standing from stop_frame on, if >= 0) and,
+// 0.8 m to its right, a box turning in place at yaw_rate rad per frame (id 2) that comes into
+// view at turning_from, with short tracks (a turning surface: they seldom vote for it). Growth
+// is off (not what these tests are about). Returns gt id -> est id -> features over 30 frames.
+std::map<int, std::map<int, int>> drivingAndTurningBoxes(std::uint32_t seed, double speed, int stop_frame,
+                                                         double yaw_rate, int turning_from) {
+  test::SyntheticSequence seq(seed, 0.3);
+  seq.addStatic(500);
+  test::SynthObject a = movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(-0.2, 0.2, 5), Eigen::Vector3d(speed, 0, 0));
+  a.stop_frame = stop_frame;
+  test::SynthObject b = movingBox(seq.rng(), 2, 80, 0.6, Eigen::Vector3d(0.6, 0.2, 5), Eigen::Vector3d::Zero());
+  b.yaw_rate = yaw_rate;
+  b.first_frame = turning_from;
+  b.track_life = 4;
+  seq.addObject(a);
+  seq.addObject(b);
+  SegmentationParams sp = synthParams();
+  sp.report_min_motion_m = 0;
+  sp.grow_radius_px = 0;
+  return labelCounts(seq, sp, 30);
+}
+
 // A box turning in place (0.2 rad per frame, its centroid still; short tracks) comes into
 // view next to a box driving slowly towards it (12 mm per frame): the centroids move alike
 // (within the fragment test's tolerance), but the motions at the turning box's points do not.
 // It is an object of its own, not a fragment of the driving one.
 TEST(ObjectTracker, TurningObjectNextToADrivingOneIsNotItsFragment) {
-  test::SyntheticSequence seq(57, 0.3);
-  seq.addStatic(500);
-  const test::SynthObject a =
-      movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(-0.2, 0.2, 5), Eigen::Vector3d(0.012, 0, 0));
-  test::SynthObject b = movingBox(seq.rng(), 2, 80, 0.6, Eigen::Vector3d(0.6, 0.2, 5), Eigen::Vector3d::Zero());
-  b.yaw_rate = 0.2;
-  b.first_frame = 8;  // it comes into view with the driving box tracked
-  b.track_life = 4;   // its tracks are short (a turning surface): they seldom vote for it
-  seq.addObject(a);
-  seq.addObject(b);
-  SegmentationParams sp = synthParams();
-  sp.report_min_motion_m = 0;
-  sp.grow_radius_px = 0;  // (growth is not what is tested here)
-  std::map<int, std::map<int, int>> labelled = labelCounts(seq, sp, 30);  // gt id -> est id -> features
+  // (it comes into view with the driving box tracked)
+  std::map<int, std::map<int, int>> labelled = drivingAndTurningBoxes(57, 0.012, -1, 0.2, 8);
   ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
   ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
   const int id_a = majorityId(labelled[1]), id_b = majorityId(labelled[2]);
@@ -443,20 +448,8 @@ TEST(ObjectTracker, TurningObjectNextToADrivingOneIsNotItsFragment) {
 // stand still: the stopped box has no motion cluster of its own (it is "lost"), and without the
 // motion check of a lost object seen a moment ago the turning box's clusters took its id.
 TEST(ObjectTracker, TurningObjectDoesNotTakeTheIdOfAStoppedOneNextToIt) {
-  test::SyntheticSequence seq(61, 0.3);
-  seq.addStatic(500);
-  test::SynthObject a = movingBox(seq.rng(), 1, 80, 0.6, Eigen::Vector3d(-0.2, 0.2, 5), Eigen::Vector3d(0.03, 0, 0));
-  a.stop_frame = 4;
-  test::SynthObject b = movingBox(seq.rng(), 2, 80, 0.6, Eigen::Vector3d(0.6, 0.2, 5), Eigen::Vector3d::Zero());
-  b.yaw_rate = 0.3;
-  b.first_frame = 14;  // it comes into view with the other box stopped
-  b.track_life = 4;    // its tracks are short (a turning surface): they seldom vote for it
-  seq.addObject(a);
-  seq.addObject(b);
-  SegmentationParams sp = synthParams();
-  sp.report_min_motion_m = 0;
-  sp.grow_radius_px = 0;  // (growth is not what is tested here)
-  std::map<int, std::map<int, int>> labelled = labelCounts(seq, sp, 30);  // gt id -> est id -> features
+  // (it comes into view with the other box stopped)
+  std::map<int, std::map<int, int>> labelled = drivingAndTurningBoxes(61, 0.03, 4, 0.3, 14);
   ASSERT_EQ(labelled.count(1), 1u) << "the driving box was not found";
   ASSERT_EQ(labelled.count(2), 1u) << "the turning box was not found";
   const int id_a = majorityId(labelled[1]);
@@ -468,6 +461,11 @@ TEST(ObjectTracker, TurningObjectDoesNotTakeTheIdOfAStoppedOneNextToIt) {
   EXPECT_LE(labelled[2][id_a], 0.1 * all) << "the turning box's features were given the stopped box's id";
 }
 
+// A part of an object that comes into view later and that the engine keeps in a motion
+// cluster of its own, too far from the object's centroid to be taken for a fragment of it
+// (an elongated object), would become a second object; it moves with the object, so it
+// joins it when it is about to be reported, and its clusters, whose tracks now vote for the
+// object, stay with it.
 TEST(ObjectTracker, PartMovingWithAnObjectJoinsIt) {
   auto run = [](double duplicate_max_px) {
     test::SyntheticSequence seq(53, 0.3);
