@@ -1,5 +1,6 @@
 add_library(dymslam_core
   atomic_file.cc
+  lie.cc
   logging.cc
   param_reader.cc
   ply_io.cc

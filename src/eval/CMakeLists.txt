@@ -16,6 +16,7 @@ add_library(dymslam_eval
   report_json.cc
   report_table.cc
   run_output.cc
+  velocity_metrics.cc
 )
 target_link_libraries(dymslam_eval
   PUBLIC dymslam_trajectory opencv_core Eigen3::Eigen

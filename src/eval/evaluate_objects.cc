@@ -8,6 +8,7 @@
 #include "dymslam/eval/feature_label_metrics.h"
 #include "dymslam/eval/object_association.h"
 #include "dymslam/eval/object_metrics.h"
+#include "dymslam/eval/velocity_metrics.h"
 
 namespace dymslam {
 
@@ -43,6 +44,7 @@ std::map<int, MaskOverlap> frameOverlaps(const std::string& gt_dir, const std::s
 }
 
 void scoreObject(const std::vector<ObjectObservation>& obs, const Trajectory* est,
+                 const std::vector<VelocityRow>* velocity, const std::vector<PredictionRow>* prediction,
                  const std::map<int, MaskOverlap>* masks, const EvalOptions& opt, double tol,
                  ObjectResult* o) {
   o->frames_visible = static_cast<int>(obs.size());
@@ -69,6 +71,20 @@ void scoreObject(const std::vector<ObjectObservation>& obs, const Trajectory* es
     o->motion_rot_rmse_deg = me.rot_rmse_deg;
     const SE3 Xinv = o->offset.inverse();
     for (const auto& p : pairs) o->est_pos.push_back((p.est * Xinv).translation());
+    if (velocity || prediction) {
+      const ObjectVelocityScore v = scoreObjectVelocity(obs, velocity ? *velocity : std::vector<VelocityRow>{},
+                                                        prediction ? *prediction : std::vector<PredictionRow>{},
+                                                        o->offset, tol, {0.5, 1.0});
+      o->velocity_frames = v.velocity_frames;
+      o->velocity_rmse_mps = v.velocity_rmse_mps;
+      o->angular_velocity_rmse_dps = v.angular_velocity_rmse_dps;
+      o->velocity_sigma_rms_mps = v.velocity_sigma_rms_mps;
+      o->angular_velocity_sigma_rms_dps = v.angular_velocity_sigma_rms_dps;
+      o->prediction_frames_0_5s = v.prediction_frames.at(0.5);
+      o->prediction_frames_1s = v.prediction_frames.at(1.0);
+      o->prediction_error_0_5s_m = v.prediction_rmse_m.at(0.5);
+      o->prediction_error_1s_m = v.prediction_rmse_m.at(1.0);
+    }
   }
   for (const auto& ob : obs) o->gt_pos.push_back(ob.T_world_object.translation());
   if (masks && !masks->empty()) {
@@ -143,14 +159,18 @@ void evaluateObjects(const SequenceGroundTruth& gt, const RunOutput& run, const 
     o.gt_id = gid;
     auto a = assign.find(gid);
     const Trajectory* est = nullptr;
+    const std::vector<VelocityRow>* velocity = nullptr;
+    const std::vector<PredictionRow>* prediction = nullptr;
     if (a != assign.end()) {
       o.est_id = a->second;
       o.associated_by = use_masks ? "mask" : "trajectory";
       used.insert(a->second);
       auto t = run.objects.find(a->second);
       if (t != run.objects.end()) est = &t->second;
+      if (auto v = run.velocities.find(a->second); v != run.velocities.end()) velocity = &v->second;
+      if (auto p = run.predictions.find(a->second); p != run.predictions.end()) prediction = &p->second;
     }
-    scoreObject(obs, est, use_masks ? &frames : nullptr, opt, tol, &o);
+    scoreObject(obs, est, velocity, prediction, use_masks ? &frames : nullptr, opt, tol, &o);
     report->objects.push_back(std::move(o));
   }
   for (int id : report->estimated_ids)

@@ -49,6 +49,15 @@ std::string reportToJson(const EvalReport& r) {
     x["rot_rmse_deg"] = opt(o.rot_rmse_deg);
     x["motion_trans_rmse_m"] = opt(o.motion_trans_rmse_m);
     x["motion_rot_rmse_deg"] = opt(o.motion_rot_rmse_deg);
+    x["velocity_frames"] = o.velocity_frames;
+    x["velocity_rmse_mps"] = opt(o.velocity_rmse_mps);
+    x["angular_velocity_rmse_dps"] = opt(o.angular_velocity_rmse_dps);
+    x["velocity_sigma_rms_mps"] = opt(o.velocity_sigma_rms_mps);
+    x["angular_velocity_sigma_rms_dps"] = opt(o.angular_velocity_sigma_rms_dps);
+    x["prediction_frames_0_5s"] = o.prediction_frames_0_5s;
+    x["prediction_frames_1s"] = o.prediction_frames_1s;
+    x["prediction_error_0_5s_m"] = opt(o.prediction_error_0_5s_m);
+    x["prediction_error_1s_m"] = opt(o.prediction_error_1s_m);
     x["mask_iou_mean"] = opt(o.mask_iou_mean);
     x["mask_iou_frames"] = o.mask_iou.size();
     x["feature_precision"] = opt(o.feature_precision);

@@ -54,6 +54,25 @@ std::string formatReport(const EvalReport& r) {
       s << buf;
     }
     s << "  (tracked = fraction of frames with >= min visible pixels that have an estimate)\n";
+    bool velocities = false;
+    for (const auto& o : r.objects) velocities |= o.velocity_frames > 0 || o.prediction_frames_0_5s > 0;
+    if (velocities) {
+      s << "\nVelocity and prediction (velocity.txt, prediction.txt; the estimated origin's point of the GT object)\n";
+      std::snprintf(buf, sizeof(buf), "  %5s %6s %7s %8s %8s %10s %10s %9s %9s\n", "gt_id", "est_id", "frames",
+                    "v[m/s]", "sig_v", "w[deg/s]", "sig_w", "pred0.5[m]", "pred1[m]");
+      s << buf;
+      for (const auto& o : r.objects) {
+        if (o.velocity_frames == 0 && o.prediction_frames_0_5s == 0) continue;
+        std::snprintf(buf, sizeof(buf), "  %5d %6s %7d %8s %8s %10s %10s %9s %9s\n", o.gt_id,
+                      o.est_id ? std::to_string(*o.est_id).c_str() : "-", o.velocity_frames,
+                      fmt(o.velocity_rmse_mps).c_str(), fmt(o.velocity_sigma_rms_mps).c_str(),
+                      fmt(o.angular_velocity_rmse_dps, "%.3f").c_str(),
+                      fmt(o.angular_velocity_sigma_rms_dps, "%.3f").c_str(), fmt(o.prediction_error_0_5s_m).c_str(),
+                      fmt(o.prediction_error_1s_m).c_str());
+        s << buf;
+      }
+      s << "  (RMSE over frames; sig = RMS of sqrt(3) sigma, the error norm the file's sigma expects)\n";
+    }
     if (r.feature_label_frames > 0) {
       s << "\nFeature labels (feature_labels.txt, " << r.feature_label_frames << " frames, against the GT masks)\n";
       std::snprintf(buf, sizeof(buf), "  %5s %6s %10s %8s\n", "gt_id", "est_id", "precision", "recall");

@@ -1,13 +1,68 @@
 #include "dymslam/eval/run_output.h"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <sstream>
+
+#include "dymslam/core/atomic_file.h"
 
 #include "dymslam/trajectory/tum.h"
 
 namespace dymslam {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The numbers of each data line ("nan" allowed, infinities not); `count` per line.
+Status forEachRow(const std::string& text, const std::string& name, std::size_t count, const char* what,
+                  const std::function<void(const std::vector<double>&)>& fn) {
+  std::istringstream in(text);
+  std::string line;
+  std::vector<double> v;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    v.clear();
+    std::istringstream tokens(line);
+    for (std::string tok; tokens >> tok;) {
+      char* end = nullptr;
+      const double x = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0' || std::isinf(x))
+        return Error{name + ":" + std::to_string(n) + ": not a number: '" + tok.substr(0, 40) + "'"};
+      v.push_back(x);
+    }
+    if (v.size() != count)
+      return Error{name + ":" + std::to_string(n) + ": expected " + std::to_string(count) + " numbers (" + what +
+                   "), got " + std::to_string(v.size())};
+    if (!std::isfinite(v[0])) return Error{name + ":" + std::to_string(n) + ": the time is not a number"};
+    fn(v);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::vector<VelocityRow>> parseVelocity(const std::string& text, const std::string& name) {
+  std::vector<VelocityRow> rows;
+  Status s = forEachRow(text, name, 9, "t vx vy vz wx wy wz sigma_v sigma_w", [&](const std::vector<double>& v) {
+    rows.push_back({v[0], {v[1], v[2], v[3]}, {v[4], v[5], v[6]}, v[7], v[8]});
+  });
+  if (!s) return Error{s.message()};
+  return rows;
+}
+
+Result<std::vector<PredictionRow>> parsePrediction(const std::string& text, const std::string& name) {
+  std::vector<PredictionRow> rows;
+  Status s = forEachRow(text, name, 5, "t t_ahead x y z",
+                        [&](const std::vector<double>& v) { rows.push_back({v[0], v[1], {v[2], v[3], v[4]}}); });
+  if (!s) return Error{s.message()};
+  return rows;
+}
 
 std::string maskPath(const std::string& dir, int frame) {
   char name[32];
@@ -36,6 +91,21 @@ Result<RunOutput> loadRunOutput(const std::string& dir) {
         return Error{"'" + entry.path().string() + "': object directory name must be an id >= 1"};
       if (fs::exists(entry.path() / "model.ply"))
         run.object_models[static_cast<int>(id)] = (entry.path() / "model.ply").string();
+      for (const char* name : {"velocity.txt", "prediction.txt"}) {
+        const fs::path p = entry.path() / name;
+        if (!fs::exists(p)) continue;
+        Result<std::string> text = readFile(p.string());
+        if (!text) return Error{"cannot read '" + p.string() + "': " + text.message()};
+        if (name[0] == 'v') {
+          auto rows = parseVelocity(*text, p.string());
+          if (!rows) return Error{rows.message()};
+          run.velocities[static_cast<int>(id)] = std::move(*rows);
+        } else {
+          auto rows = parsePrediction(*text, p.string());
+          if (!rows) return Error{rows.message()};
+          run.predictions[static_cast<int>(id)] = std::move(*rows);
+        }
+      }
       const fs::path f = entry.path() / "trajectory_tum.txt";
       if (!fs::exists(f)) continue;
       Result<Trajectory> ot = readTum(f.string());

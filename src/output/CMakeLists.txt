@@ -1,4 +1,4 @@
-add_library(dymslam_output run_writer.cc)
+add_library(dymslam_output object_velocity.cc run_writer.cc)
 target_link_libraries(dymslam_output
-  PUBLIC dymslam_core
-  PRIVATE dymslam_trajectory nlohmann_json::nlohmann_json)
+  PUBLIC dymslam_core dymslam_trajectory
+  PRIVATE nlohmann_json::nlohmann_json)

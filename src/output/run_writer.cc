@@ -67,7 +67,7 @@ Status clearEarlierOutputs(const std::string& dir, int* removed) {
     for (const auto& e : fs::directory_iterator(objects, ec))
       if (e.is_directory(ec) && allDigits(e.path().filename().string())) ids.push_back(e.path());
     for (const auto& d : ids) {
-      drop(d / "trajectory_tum.txt");
+      for (const char* name : {"trajectory_tum.txt", "velocity.txt", "prediction.txt"}) drop(d / name);
       drop(d / "model.ply");
       if (fs::is_empty(d, ec)) fs::remove(d, ec);
     }
@@ -112,11 +112,22 @@ Status RunWriter::writeObjectPose(int id, double timestamp, const SE3& T) {
     const std::string d = dir_ + "/objects/" + std::to_string(id);
     Status s = makeDirs(d);
     if (!s) return s;
-    auto f = LineFile::open(d + "/trajectory_tum.txt");
-    if (!f) return f.error();
-    it = objects_.emplace(id, std::move(f.value())).first;
+    ObjectFiles files{nullptr, nullptr, nullptr, ObjectVelocityTracker(velocity_params_)};
+    for (auto [name, file] : {std::pair{"trajectory_tum.txt", &files.trajectory}, std::pair{"velocity.txt", &files.velocity},
+                              std::pair{"prediction.txt", &files.prediction}}) {
+      auto f = LineFile::open(d + "/" + name);
+      if (!f) return f.error();
+      *file = std::move(f.value());
+    }
+    it = objects_.emplace(id, std::move(files)).first;
   }
-  return it->second->append(formatTumLine(timestamp, T));
+  ObjectFiles& o = it->second;
+  Status s = o.trajectory->append(formatTumLine(timestamp, T));
+  if (!s) return s;
+  const ObjectVelocity v = o.velocity_tracker.add(timestamp, T);
+  s = o.velocity->append(formatVelocityLine(timestamp, v));
+  if (!s) return s;
+  return o.prediction->append(formatPredictionLines(timestamp, v));
 }
 
 Status RunWriter::writeFeatureLabels(std::uint64_t frame, const std::vector<LabelledFeature>& features) {

@@ -73,6 +73,11 @@ struct System::Impl {
         mapper(&atlas, rig, params.mapping, prof),
         segmenter(params.segmenter),
         object_tracker(params.segmenter) {
+    if (writer) {
+      ObjectVelocityParams vp;
+      vp.window_s = params.velocity_window_s;
+      writer->setVelocityParams(vp);
+    }
     const std::size_t cap = options.sequential ? 2 : params.queue_capacity;
     const StopToken token = StopToken::followingSignals();
     input = std::make_shared<Queue<InputFrame>>(cap, options.input_policy, "input");

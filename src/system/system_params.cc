@@ -1,6 +1,7 @@
 #include "dymslam/system/system.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -72,6 +73,8 @@ Status SystemParams::load(const cv::FileNode& root) {
   if (dense_nice < 0 || dense_nice > 19) r.fail("dense_nice", "must be in [0, 19]");
   r.readInt("scene_every_frames", &scene_every_frames);
   r.readBool("feature_labels", &feature_labels);
+  r.readDouble("velocity_window_s", &velocity_window_s);
+  if (!(velocity_window_s > 0) || !std::isfinite(velocity_window_s)) r.fail("velocity_window_s", "must be > 0");
   if (scene_every_frames < 0) r.fail("scene_every_frames", "must be >= 0");
   errors = r.errors();
   for (Status s : {tracker.load(root), mapping.load(root), segmenter.load(root), dense_params.load(root)})
@@ -90,6 +93,7 @@ Status SystemParams::load(const cv::FileNode& root) {
 Status SystemParams::check() const {
   if (queue_capacity < 1) return Error{"System.queue_capacity must be >= 1"};
   if (mapping_min_frames < 1) return Error{"System.mapping_min_frames must be >= 1"};
+  if (!(velocity_window_s > 0) || !std::isfinite(velocity_window_s)) return Error{"System.velocity_window_s must be > 0"};
   for (Status s : {tracker.check(), mapping.check(), segmenter.check(), dense_params.check()})
     if (!s) return s;
   return Status::Ok();

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "dymslam/core/atomic_file.h"
+#include "dymslam/core/lie.h"
 #include "dymslam/eval/run_output.h"
 #include "dymslam/trajectory/ground_truth.h"
 #include "dymslam/trajectory/tum.h"
@@ -187,6 +188,66 @@ TEST_F(EvalProgram, PerturbedCopyGivesExpectedValues) {
   EXPECT_EQ(j["false_objects"][0].get<int>(), 99);
 }
 
+// velocity.txt / prediction.txt of the estimated objects (frame X off the true one): exact ones
+// score ~0, ones with a known offset that offset.
+TEST_F(EvalProgram, VelocityAndPredictionOfTheEstimatedOrigin) {
+  const std::string run = writeRun({});
+  const Eigen::Vector3d dv(0.3, 0.0, -0.4), dp(0.0, 0.15, 0.0);
+  const double dw = 3.0 * M_PI / 180;  // rad/s on y
+  int frames_with_twist = 0;
+  for (const auto& [gid, obs] : gt_.objects) {
+    const bool offset = gid == 2;
+    std::map<int, SE3> est;  // frame -> T_est = T_gt X
+    std::map<int, double> times;
+    for (const auto& o : obs) est[o.frame] = o.T_world_object * offset_, times[o.frame] = o.t;
+    std::string vel, pred;
+    char line[256];
+    for (const auto& o : obs) {
+      // the estimated origin's velocity: central twist of the estimated poses
+      if (est.count(o.frame - 1) && est.count(o.frame + 1)) {
+        const Twist xi = se3Log(est[o.frame + 1] * est[o.frame - 1].inverse()) / (times[o.frame + 1] - times[o.frame - 1]);
+        Eigen::Vector3d v = xi.tail<3>().cross(est[o.frame].translation()) + xi.head<3>();
+        Eigen::Vector3d w = xi.tail<3>();
+        if (offset) v += dv, w.y() += dw;
+        std::snprintf(line, sizeof line, "%.9f %.12g %.12g %.12g %.12g %.12g %.12g 0.01 0.001\n", o.t, v.x(), v.y(),
+                      v.z(), w.x(), w.y(), w.z());
+        ++frames_with_twist;
+      } else {
+        std::snprintf(line, sizeof line, "%.9f nan nan nan nan nan nan nan nan\n", o.t);
+      }
+      vel += line;
+      // where the estimated origin is 1 s (15 frames) later
+      if (est.count(o.frame + 15)) {
+        const Eigen::Vector3d q = est[o.frame + 15].translation() + (offset ? dp : Eigen::Vector3d::Zero());
+        std::snprintf(line, sizeof line, "%.9f 1.0 %.12g %.12g %.12g\n", o.t, q.x(), q.y(), q.z());
+        pred += line;
+      }
+    }
+    const std::string d = run + "/objects/" + std::to_string(kIds.at(gid));
+    ASSERT_TRUE(writeFileAtomic(d + "/velocity.txt", vel).ok());
+    ASSERT_TRUE(writeFileAtomic(d + "/prediction.txt", pred).ok());
+  }
+  ASSERT_GT(frames_with_twist, 20);
+  const nlohmann::json j = evaluate(run);
+  const auto& o1 = j["objects"]["1"];
+  const auto& o2 = j["objects"]["2"];
+  EXPECT_GT(o1["velocity_frames"].get<int>(), 10);
+  EXPECT_NEAR(o1["velocity_rmse_mps"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(o1["angular_velocity_rmse_dps"].get<double>(), 0.0, 1e-4);
+  EXPECT_NEAR(o1["prediction_error_1s_m"].get<double>(), 0.0, 1e-6);
+  EXPECT_TRUE(o1["prediction_error_0_5s_m"].is_null());  // no 0.5 s lines
+  EXPECT_NEAR(o1["velocity_sigma_rms_mps"].get<double>(), std::sqrt(3.0) * 0.01, 1e-9);
+  EXPECT_NEAR(o2["velocity_rmse_mps"].get<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(o2["angular_velocity_rmse_dps"].get<double>(), 3.0, 1e-4);
+  EXPECT_NEAR(o2["prediction_error_1s_m"].get<double>(), 0.15, 1e-6);
+  EXPECT_GT(o2["prediction_frames_1s"].get<int>(), 0);
+  EXPECT_NE(output().find("Velocity and prediction"), std::string::npos) << output();
+  // a malformed line is an error naming the file
+  ASSERT_TRUE(writeFileAtomic(run + "/objects/3/velocity.txt", "0.0 1 2\n").ok());
+  EXPECT_NE(runProgram("'" + kGt + "' '" + run + "'"), 0);
+  EXPECT_NE(output().find("objects/3/velocity.txt:1"), std::string::npos) << output();
+}
+
 TEST_F(EvalProgram, NoMasksNoObjectsGivesNulls) {
   Perturbation p;
   p.masks = false;
@@ -198,6 +259,8 @@ TEST_F(EvalProgram, NoMasksNoObjectsGivesNulls) {
   EXPECT_TRUE(o["pos_rmse_m"].is_null());
   EXPECT_TRUE(o["mask_iou_mean"].is_null());
   EXPECT_NEAR(o["tracked_fraction"].get<double>(), 0.0, 1e-12);
+  EXPECT_TRUE(o["velocity_rmse_mps"].is_null());
+  EXPECT_TRUE(o["prediction_error_1s_m"].is_null());
 }
 
 TEST_F(EvalProgram, TrajectoryAssociationWithoutMasks) {

@@ -61,6 +61,54 @@ TEST_F(RunWriterTest, ObjectTrajectoriesGetTheirOwnDirectory) {
   EXPECT_FALSE((*w)->writeObjectPose(0, 0.5, SE3::Identity()));
 }
 
+// velocity.txt and prediction.txt: a line / two lines per trajectory line, same times, written
+// (flushed) with it from the poses up to it: NaN until 3 poses are in the window.
+TEST_F(RunWriterTest, ObjectVelocityAndPredictionPerPose) {
+  auto w = RunWriter::create(dir_);
+  ASSERT_TRUE(w.ok());
+  ObjectVelocityParams vp;
+  vp.window_s = 0.25;
+  (*w)->setVelocityParams(vp);
+  const double hz = 10.0;
+  for (int i = 0; i < 8; ++i) {
+    SE3 T = SE3::Identity();
+    T.translation() << 2.0 * i / hz, 1.0, 5.0;  // 2 m/s along x
+    ASSERT_TRUE((*w)->writeObjectPose(4, 3.0 + i / hz, T));
+  }
+  const auto traj = lines(dir_ + "/objects/4/trajectory_tum.txt");
+  const auto vel = lines(dir_ + "/objects/4/velocity.txt");
+  const auto pred = lines(dir_ + "/objects/4/prediction.txt");
+  ASSERT_EQ(traj.size(), 8u);
+  ASSERT_EQ(vel.size(), 8u);
+  ASSERT_EQ(pred.size(), 16u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    std::istringstream tl(traj[i]), vl(vel[i]);
+    double tt, tv, vx, vy, vz, wx, wy, wz, sv, sw;
+    tl >> tt;
+    vl >> tv;
+    EXPECT_EQ(traj[i].substr(0, traj[i].find(' ')), vel[i].substr(0, vel[i].find(' ')));  // the same time text
+    if (i < 2) {
+      EXPECT_NE(vel[i].find("nan"), std::string::npos) << vel[i];
+      EXPECT_NE(pred[2 * i].find("nan"), std::string::npos) << pred[2 * i];
+      continue;
+    }
+    ASSERT_TRUE(vl >> vx >> vy >> vz >> wx >> wy >> wz >> sv >> sw) << vel[i];
+    EXPECT_NEAR(vx, 2.0, 1e-6) << i;
+    EXPECT_NEAR(vy, 0.0, 1e-6) << i;
+    EXPECT_NEAR(wz, 0.0, 1e-6) << i;
+    EXPECT_NEAR(sv, 0.0, 1e-6) << i;
+    for (int k = 0; k < 2; ++k) {
+      std::istringstream pl(pred[2 * i + k]);
+      double t, ahead, x, y, z;
+      ASSERT_TRUE(pl >> t >> ahead >> x >> y >> z) << pred[2 * i + k];
+      EXPECT_DOUBLE_EQ(t, tt);
+      EXPECT_DOUBLE_EQ(ahead, k == 0 ? 0.5 : 1.0);
+      EXPECT_NEAR(x, 2.0 * i / hz + 2.0 * ahead, 1e-6);
+      EXPECT_NEAR(z, 5.0, 1e-6);
+    }
+  }
+}
+
 TEST_F(RunWriterTest, FeatureLabelsGetALineEachFlushedPerFrame) {
   auto w = RunWriter::create(dir_);
   ASSERT_TRUE(w.ok());
@@ -104,9 +152,11 @@ TEST_F(RunWriterTest, OutputsOfAnEarlierRunAreRemovedAndOtherFilesKept) {
   int removed = -1;
   auto w = RunWriter::create(dir_, &removed);
   ASSERT_TRUE(w.ok());
-  EXPECT_EQ(removed, 6);  // 2 trajectories, a model, a mask, the static map, the feature labels
+  // 2 trajectories, velocities and predictions, a model, a mask, the static map, the feature labels
+  EXPECT_EQ(removed, 10);
   EXPECT_FALSE(fs::exists(dir_ + "/objects/2"));
-  EXPECT_FALSE(fs::exists(dir_ + "/objects/5/trajectory_tum.txt"));
+  for (const char* f : {"trajectory_tum.txt", "velocity.txt", "prediction.txt", "model.ply"})
+    EXPECT_FALSE(fs::exists(dir_ + "/objects/5/" + f)) << f;
   EXPECT_FALSE(fs::exists(dir_ + "/masks/000007.png"));
   EXPECT_FALSE(fs::exists(dir_ + "/static_map.ply"));
   EXPECT_TRUE(fs::exists(dir_ + "/objects/5/mine.txt"));

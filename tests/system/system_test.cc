@@ -126,6 +126,18 @@ TEST(SystemTest, SequentialRunsAreIdenticalAndThreadedMatches) {
   ASSERT_TRUE(obj_a.ok() && obj_t.ok());
   EXPECT_FALSE(obj_a->empty());
   EXPECT_EQ(*obj_a, *obj_t);
+  // with its velocity (a line per pose, the same times) and prediction (two lines per pose)
+  const auto vel_a = readFile(tmp("seq_a") + "/objects/1/velocity.txt");
+  const auto pred_a = readFile(tmp("seq_a") + "/objects/1/prediction.txt");
+  ASSERT_TRUE(vel_a.ok() && pred_a.ok());
+  auto column0 = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.push_back(line.substr(0, line.find(' ')));
+    return out;
+  };
+  EXPECT_EQ(column0(*vel_a), column0(*obj_a));
+  EXPECT_EQ(column0(*pred_a).size(), 2 * column0(*obj_a).size());
   // Every frame's features with their labels; the platform's (object 1) among them from
   // frame 7 on, never before it is found.
   std::ifstream labels(tmp("seq_a") + "/feature_labels.txt");
@@ -174,17 +186,27 @@ TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
   const std::string path = tmp("params.yaml");
   ASSERT_TRUE(writeFileAtomic(path,
                               "%YAML:1.0\nSystem.queue_capacity: 0\nSystem.local_mapping: 2\n"
-                              "System.mapping_min_frames: 0\nSystem.dense_nice: 30\nSystem.labels_wait_ms: 0\n"));
+                              "System.mapping_min_frames: 0\nSystem.dense_nice: 30\nSystem.labels_wait_ms: 0\n"
+                              "System.velocity_window_s: -0.5\n"));
   auto p = loadSystemParams(path);
   ASSERT_FALSE(p.ok());
   for (const char* key : {"System.queue_capacity", "System.local_mapping", "System.mapping_min_frames", "System.dense_nice",
-                          "System.labels_wait_ms"})
+                          "System.labels_wait_ms", "System.velocity_window_s"})
     EXPECT_NE(p.message().find(key), std::string::npos) << key << ": " << p.message();
-  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.local_mapping: 0\nSystem.map_feedback: 1\n"));
+  for (const char* bad : {"0", "-1", "zero"}) {
+    ASSERT_TRUE(writeFileAtomic(path, std::string("%YAML:1.0\nSystem.velocity_window_s: ") + bad + "\n"));
+    auto v = loadSystemParams(path);
+    ASSERT_FALSE(v.ok()) << bad;
+    EXPECT_NE(v.message().find("System.velocity_window_s"), std::string::npos) << v.message();
+  }
+  ASSERT_TRUE(writeFileAtomic(path, "%YAML:1.0\nSystem.local_mapping: 0\nSystem.map_feedback: 1\n"
+                                    "System.velocity_window_s: 0.5\n"));
   auto q = loadSystemParams(path);
   ASSERT_TRUE(q.ok()) << q.message();
   EXPECT_FALSE(q->local_mapping);
   EXPECT_TRUE(q->map_feedback);
+  EXPECT_DOUBLE_EQ(q->velocity_window_s, 0.5);
+  EXPECT_DOUBLE_EQ(SystemParams().velocity_window_s, 0.5);
   EXPECT_FALSE(loadSystemParams(tmp("missing.yaml")).ok());
   EXPECT_TRUE(loadSystemParams("").ok());
 }

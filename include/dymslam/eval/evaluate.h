@@ -54,6 +54,13 @@ struct ObjectResult {
   int pose_pairs = 0;
   std::optional<double> pos_rmse_m, rot_rmse_deg;
   std::optional<double> motion_trans_rmse_m, motion_rot_rmse_deg;
+  // Velocity (objects/<est_id>/velocity.txt) and prediction (prediction.txt) of the estimated
+  // origin against the true motion of the same physical point; see velocity_metrics.h.
+  int velocity_frames = 0;
+  std::optional<double> velocity_rmse_mps, angular_velocity_rmse_dps;
+  std::optional<double> velocity_sigma_rms_mps, angular_velocity_sigma_rms_dps;
+  int prediction_frames_0_5s = 0, prediction_frames_1s = 0;
+  std::optional<double> prediction_error_0_5s_m, prediction_error_1s_m;
   std::optional<double> mask_iou_mean;
   std::vector<std::pair<int, double>> mask_iou;  // (frame, IoU)
   // Feature labels (feature_labels.txt) against the GT masks: of the features labelled with

@@ -13,6 +13,7 @@
 #include "dymslam/core/pose.h"
 #include "dymslam/core/profiler.h"
 #include "dymslam/core/result.h"
+#include "dymslam/output/object_velocity.h"
 
 namespace dymslam {
 
@@ -61,9 +62,9 @@ void takeSystemCounts(const RunSummary& system, RunSummary* run);
 class RunWriter {
  public:
   // Creates the output directory (error if it cannot be created or written). Outputs of an
-  // earlier run there (masks/NNNNNN.png, scene/NNNNNN.ply, objects/<id>/, static_map.ply, the
-  // JSON reports) are removed first, so none is taken for this run's; their count goes to
-  // `earlier_removed`. Other files are left alone.
+  // earlier run there (masks/NNNNNN.png, scene/NNNNNN.ply, objects/<id>/ (trajectory, velocity,
+  // prediction, model), static_map.ply, the JSON reports) are removed first, so none is taken
+  // for this run's; their count goes to `earlier_removed`. Other files are left alone.
   static Result<std::unique_ptr<RunWriter>> create(const std::string& dir, int* earlier_removed = nullptr);
 
   // Camera pose of one input frame (T_world_camera). `estimated` is false for a
@@ -71,8 +72,13 @@ class RunWriter {
   // last pose repeated, to keep one line per input frame).
   Status writeCameraPose(std::uint64_t frame, double timestamp, const SE3& T_world_camera,
                          bool estimated);
-  // T_world_object of object `id` (>= 1) at one frame.
+  // T_world_object of object `id` (>= 1) at one frame, in time order per object (an object's
+  // poses recovered late for earlier frames come before its pose of the current frame). Also
+  // writes the object's velocity.txt line and prediction.txt lines for that frame, from its
+  // poses written up to it (see object_velocity.h).
   Status writeObjectPose(int id, double timestamp, const SE3& T_world_object);
+  // The velocity fit's settings (System.velocity_window_s); before the first object pose.
+  void setVelocityParams(const ObjectVelocityParams& params) { velocity_params_ = params; }
 
   // The features of one frame with their labels: a line each in feature_labels.txt
   // ("frame track_id u v disparity label"), the frame's lines flushed together.
@@ -87,7 +93,12 @@ class RunWriter {
   explicit RunWriter(std::string dir) : dir_(std::move(dir)) {}
   std::string dir_;
   std::unique_ptr<LineFile> tum_, kitti_, labels_;
-  std::map<int, std::unique_ptr<LineFile>> objects_;
+  struct ObjectFiles {
+    std::unique_ptr<LineFile> trajectory, velocity, prediction;
+    ObjectVelocityTracker velocity_tracker;
+  };
+  std::map<int, ObjectFiles> objects_;
+  ObjectVelocityParams velocity_params_;
   SE3 last_pose_ = SE3::Identity();
 };
 

@@ -42,6 +42,10 @@ struct SystemParams {
   int save_maps_every_keyframes = 10;  // System.save_maps_every_keyframes (0: only at the end)
   int scene_every_frames = 0;      // System.scene_every_frames: scene/%06d.ply (0: off)
   bool feature_labels = true;      // System.feature_labels: feature_labels.txt (a line per feature and frame)
+  // System.velocity_window_s: the objects' velocity.txt / prediction.txt are fitted over the
+  // poses of the last this many seconds (> 0; at least 3 poses are needed for a value; see
+  // output/object_velocity.h).
+  double velocity_window_s = 0.5;
   int dense_keyframe_gap = 5;      // System.dense_keyframe_gap: frames between fused keyframes
   int dense_nice = 5;              // System.dense_nice: the dense thread's nice increment (Linux; 0: none),
                                    // so that tracking and segmentation get the cores first
