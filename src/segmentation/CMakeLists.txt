@@ -9,6 +9,7 @@ add_library(dymslam_segmentation
   object_tracker.cc
   object_tracker_pose.cc
   object_tracker_backfill.cc
+  object_tracker_continuation.cc
   object_tracker_merge.cc
   object_photometric.cc
 )

@@ -243,6 +243,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   std::vector<int> merged;             // ids found to be parts of others
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     ObjectState& obj = objects_[k];
+    if (obj.absorbed) continue;
     const bool has_cluster = !obj_clusters[k].empty();
     // An object kept only by its stored points that stopped moving for long may have
     // slid onto the background: it is not kept any longer (found again by a cluster).
@@ -373,6 +374,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
     while (obj.T_co_history.size() > 32) obj.T_co_history.pop_front();
     obj.c_world = cw;
     obj.last_seen = frame.index;
+    obj.last_seen_time = frame.timestamp;
     if ((o.first_sight || o.reacquired) && params_.backfill_frames > 0)
       o.earlier = earlierPoses(obj, frame, feats, rig, o.first_sight ? std::nullopt : std::optional<std::uint64_t>(last_seen_before));
     if (o.reacquired && obj.c_history.size() >= 3 && obj.c_history[obj.c_history.size() - 2].first == last_seen_before) {
@@ -406,6 +408,17 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         merged.push_back(obj.id);
         continue;
       }
+      SE3 X;
+      const int old = continuationOf(obj, o, frame, rig, &X);
+      if (old >= 0) {  // a lost object seen from another side: it goes on under its id
+        const int from = obj.id;
+        continueAs(&objects_[old], X, &obj, &o);
+        for (int& l : out.feature_labels)
+          if (l == from) l = obj.id;
+        for (Snapshot& s : history_)
+          for (auto& [t, l] : s.labels)
+            if (l == from) l = obj.id;
+      }
     }
     if (obj.reported) {
       // the frames it was coasted through keep their predicted poses
@@ -421,7 +434,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
   }
   objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
                                 [&](const ObjectState& s) {
-                                  return std::find(merged.begin(), merged.end(), s.id) != merged.end();
+                                  return s.absorbed || std::find(merged.begin(), merged.end(), s.id) != merged.end();
                                 }),
                  objects_.end());
   coast(frame, &out);

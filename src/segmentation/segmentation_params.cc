@@ -103,6 +103,8 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readDouble("reacquire_growth_m", &reacquire_growth_m);
   r.readDouble("reacquire_min_descriptor_share", &reacquire_min_descriptor_share);
   r.readDouble("reacquire_close_score", &reacquire_close_score);
+  r.readDouble("continue_max_gap_s", &continue_max_gap_s);
+  r.readDouble("continue_min_share", &continue_min_share);
   r.readDouble("reacquire_close_descriptor_share", &reacquire_close_descriptor_share);
   r.readDouble("object_huber_px", &object_huber_px);
   if (!r.errors().empty()) return Error{joinMessages("bad segmentation settings: ", r.errors())};
@@ -195,6 +197,10 @@ Status SegmentationParams::check() const {
   need(duplicate_window_frames >= 3 && duplicate_window_frames <= 16, "Segmentation.duplicate_window_frames must be in [3, 16]");
   need(fin(reacquire_min_descriptor_share) && reacquire_min_descriptor_share >= 0 && reacquire_min_descriptor_share <= 1,
        "Segmentation.reacquire_min_descriptor_share must be in [0, 1]");
+  need(fin(continue_max_gap_s) && continue_max_gap_s >= 0 && continue_max_gap_s <= 60,
+       "Segmentation.continue_max_gap_s must be in [0, 60]");
+  need(fin(continue_min_share) && continue_min_share > 0 && continue_min_share <= 1,
+       "Segmentation.continue_min_share must be in (0, 1]");
   need(fin(reacquire_close_score) && reacquire_close_score >= 0 && reacquire_close_score <= 1,
        "Segmentation.reacquire_close_score must be in [0, 1]");
   need(fin(reacquire_close_descriptor_share) && reacquire_close_descriptor_share >= 0 &&

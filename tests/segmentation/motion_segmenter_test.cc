@@ -144,12 +144,15 @@ TEST(SegmentationParams, LoadReportsEveryBadKey) {
   q.coherence_radius_px = -1;
   q.coherence_min_share = 1.5;
   q.reacquire_min_features = 2;
+  q.continue_max_gap_s = -1;
+  q.continue_min_share = 0;
   const Status c = q.check();
   for (const char* key : {"theta", "confirm_frames", "disparity_weight", "motion_prior_rot_deg", "backfill_frames", "backfill_grow_radius_px",
                           "persist_min_turn_deg", "gap_fill_frames", "gap_fill_max_velocity_change_m",
                           "report_min_motion_m", "report_max_held_frames", "report_min_frames", "coast_frames", "confirm_window_frames",
                           "photometric_sigma_rot_deg", "photometric_sigma_trans_m", "photometric_view_gap",
-                          "report_min_motion_px", "coherence_radius_px", "coherence_min_share", "reacquire_min_features"})
+                          "report_min_motion_px", "coherence_radius_px", "coherence_min_share", "reacquire_min_features",
+                          "continue_max_gap_s", "continue_min_share"})
     EXPECT_NE(c.message().find(key), std::string::npos) << key << ": " << c.message();
 }
 

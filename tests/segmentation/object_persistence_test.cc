@@ -406,6 +406,9 @@ TEST(ObjectTracker, AnotherObjectWhereALostOneWasExpectedGetsItsOwnId) {
     seq.addObject(b);
     SegmentationParams p;
     if (!with_gate) p.reacquire_min_descriptor_share = 0;
+    // (the descriptor gate alone: continuation would hand the id over too, since b fills the
+    // space a is predicted in and moves as it would; see object_continuation_test.cc)
+    p.continue_max_gap_s = 0;
     MotionSegmenter seg(p);
     ObjectTracker tracker(p);
     std::map<int, std::set<int>> ids;  // gt -> est ids

@@ -243,6 +243,7 @@ TEST(ObjectTracker, ObjectBackFromOcclusionWithAnotherSideKeepsItsId) {
     seq.addObject(b);
     SegmentationParams sp = synthParams();
     sp.reacquire_close_descriptor_share = close_share;
+    sp.continue_max_gap_s = 0;  // (the new side would continue it: object_continuation_test.cc)
     const SeqRun run = runSequence(seq, {b}, 28, sp);
     std::set<int> out;
     if (run.votes.count(1))

@@ -93,6 +93,8 @@ class ObjectTracker {
     bool static_region = false;                           // it did not move in time: never reported
     std::optional<std::uint64_t> last_output;             // the last frame it is in the output for
     std::optional<std::pair<std::uint64_t, SE3>> photo_motion;  // frame, its T_prev_cur by direct alignment
+    double last_seen_time = 0;                            // the timestamp of last_seen (s)
+    bool absorbed = false;  // continued by a newer object (it took the id): gone at the end of the frame
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -166,6 +168,16 @@ class ObjectTracker {
   // the gap is within gap_fill_max_velocity_change_m of v_before (m/frame, before the gap).
   void fillGap(const SE3& T_wo_last, std::uint64_t last, const Eigen::Vector3d& v_before, std::uint64_t now,
                const SE3& T_wo_now, std::vector<std::pair<std::uint64_t, SE3>>* earlier) const;
+
+  // Continuation (SegmentationParams::continue_*): the index in objects_ of a reported object,
+  // lost now, whose occupied space holds the points of `o` (obj, about to be reported for the
+  // first time) where both are compared (old's last pose, if obj has a pose in that frame,
+  // else old's predicted pose at obj's first frame), -1 if none; *X: obj's frame in old's.
+  int continuationOf(const ObjectState& obj, const ObjectObservation& o, const TrackedFrame& frame,
+                     const StereoRig& rig, SE3* X) const;
+  // obj (and o, its observation) takes the id of `old`: its poses in old's frame (X: old <-
+  // obj), old's points join its own, and old is absorbed.
+  void continueAs(ObjectState* old, const SE3& X, ObjectState* obj, ObjectObservation* o) const;
 
   using PoseMap = std::map<std::uint64_t, SE3>;  // T_world_object by frame index
   struct MotionFit {

@@ -86,6 +86,13 @@ struct SegmentationParams {
   // is at most reacquire_close_score: where a lost object is predicted, moving as it did
   double reacquire_close_score = 0.3;
   double reacquire_close_descriptor_share = 0.1;
+  // Continuation: a new object about to be reported whose points lie (continue_min_share of
+  // them) inside the space a reported object lost at most continue_max_gap_s ago occupies at
+  // its predicted pose (its points' extent, grown by the stereo depth noise and the
+  // prediction's uncertainty) is that object seen from another side: it takes its id, its
+  // poses are expressed in that object's frame and its points join that object's (0: off).
+  double continue_max_gap_s = 4.0;
+  double continue_min_share = 0.8;
   int relocalise_min_inliers = 5;   // descriptor 3D-3D RANSAC after a gap: inliers needed (the cluster
                                     // was already re-identified; nearby features are matched too)
   double object_huber_px = 2.0;     // object pose refinement kernel
