@@ -17,8 +17,6 @@ namespace {
 // Disparity noise of a feature's stereo match (px, 1 sigma): the sub-pixel SAD refinement is
 // good to 0.1-0.2 px on the dev sequences (README, Status); 0.3 covers real images.
 constexpr double kSigmaDisparityPx = 0.3;
-// The most frames apart the two poses are that give the motion extrapolated over a gap.
-constexpr std::uint64_t kMotionSpanFrames = 8;
 
 // M^s for a rigid motion M and a real s (constant twist: a turn about a fixed screw axis).
 SE3 motionPower(const SE3& M, double s) { return se3Exp(s * se3Log(M)); }
@@ -60,8 +58,9 @@ int ObjectTracker::continuationOf(const ObjectState& obj, const ObjectObservatio
     // The frame b where both are compared: old's last frame where obj has a pose of its own
     // there too (obj's poses go back before old was lost: both are known), else obj's first
     // frame, with old's predicted poses there: stopped, and on at the constant twist of its
-    // last poses (it may have stopped or gone on in the gap). Old's space at its pose is
-    // grown by the depth noise and half of what the prediction moved its extent's corners by.
+    // recent poses (it may have stopped or gone on in the gap). Old's space at its pose is
+    // its points' extent grown by the depth noise of obj's points: a prediction that is off
+    // leaves them outside.
     std::uint64_t b = ia;
     const SE3* T_obj_b = ia >= obj.first_index ? ownPose(ia) : nullptr;
     std::vector<SE3> hyp{Ta};
@@ -69,10 +68,8 @@ int ObjectTracker::continuationOf(const ObjectState& obj, const ObjectObservatio
       if (ia >= obj.first_index) continue;
       b = obj.first_index;
       T_obj_b = &obj.T_wo_first;
-      std::size_t j0 = old.c_history.size() - 1;
-      while (j0 > 0 && old.c_history[j0 - 1].first + kMotionSpanFrames >= ia) --j0;
-      if (old.c_history[j0].first < ia) {
-        const auto& [i0, T0] = old.c_history[j0];
+      if (old.c_history.front().first < ia) {
+        const auto& [i0, T0] = old.c_history.front();
         const SE3 M = Ta * T0.inverse();  // world motion over ia - i0 frames
         hyp.push_back(SE3(motionPower(M, static_cast<double>(b - ia) / static_cast<double>(ia - i0)) * Ta));
       }
@@ -80,24 +77,16 @@ int ObjectTracker::continuationOf(const ObjectState& obj, const ObjectObservatio
     // obj's points at frame b: o's points moved back by obj's own motion since
     const SE3 back = *T_obj_b * o.T_world_object.inverse();
     for (const SE3& T : hyp) {
-      double moved = 0;
-      for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-        moved = std::max(moved, (T * corner - Ta * corner).norm());
-      }
       const SE3 to_old = T.inverse() * back;
-      const auto shareInside = [&](double margin) {
-        int inside = 0;
-        for (const Eigen::Vector3d& p : pts) {
-          const Eigen::Vector3d q = to_old * p;
-          inside += (q.array() >= lo.array() - margin).all() && (q.array() <= hi.array() + margin).all();
-        }
-        return static_cast<double>(inside) / static_cast<double>(pts.size());
-      };
-      const double share = shareInside(noise + 0.5 * moved);
+      int inside = 0;
+      for (const Eigen::Vector3d& p : pts) {
+        const Eigen::Vector3d q = to_old * p;
+        inside += (q.array() >= lo.array() - noise).all() && (q.array() <= hi.array() + noise).all();
+      }
+      const double share = static_cast<double>(inside) / static_cast<double>(pts.size());
       if (share < params_.continue_min_share) continue;
-      // (the prediction that went on is preferred: a turning object's space holds its points
-      // in either pose; across objects the larger share wins)
+      // (the prediction that went on is preferred: a turning object's space can hold its
+      // points in either pose; across objects the larger share wins)
       if (share >= best_share || best == static_cast<int>(k)) {
         best_share = share;
         best = static_cast<int>(k);

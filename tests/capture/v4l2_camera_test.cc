@@ -151,7 +151,9 @@ TEST(V4l2Camera, ErrorBuffersAreRequeuedAndTimeoutsReported) {
   ASSERT_TRUE(cam.ok()) << cam.message();
   ASSERT_TRUE((*cam)->start().ok());
   std::vector<std::uint32_t> seq;
-  for (int i = 0; i < 12; ++i) {
+  // (until the source has stalled after its 6 frames: on a loaded machine a grab can time out
+  // before the frames are all served)
+  for (int i = 0; i < 100 && (seq.size() < 3 || (*cam)->counters().timeouts == 0); ++i) {
     auto got = (*cam)->grab([&](const RawFrame& f) { seq.push_back(f.sequence); }, 100);
     ASSERT_TRUE(got.ok()) << got.message();
   }

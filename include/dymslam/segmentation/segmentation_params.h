@@ -88,8 +88,8 @@ struct SegmentationParams {
   double reacquire_close_descriptor_share = 0.1;
   // Continuation: a new object about to be reported whose points lie (continue_min_share of
   // them) inside the space a reported object lost at most continue_max_gap_s ago occupies at
-  // its predicted pose (its points' extent, grown by the stereo depth noise and the
-  // prediction's uncertainty) is that object seen from another side: it takes its id, its
+  // its last or predicted pose (its points' extent, grown by 2 sigma of the new points' stereo
+  // depth) is that object seen from another side: it takes its id, its
   // poses are expressed in that object's frame and its points join that object's (0: off).
   double continue_max_gap_s = 4.0;
   double continue_min_share = 0.8;
