@@ -539,6 +539,15 @@ TrackedFrame Tracker::track(const StereoFrame& frame) {
     kf_tracked_ = n_map;
   }
 
+  // Labels of tracks that ended (and cannot be continued: not in ended_) are let go; the
+  // segmentation labels only the tracks of its frame, so a long run would keep them all.
+  if (!labels_.empty()) {
+    std::unordered_set<long> alive;
+    for (const Feature& f : out.features) alive.insert(f.track_id);
+    for (const EndedTrack& e : ended_) alive.insert(e.track_id);
+    for (auto it = labels_.begin(); it != labels_.end();) it = alive.count(it->first) ? std::next(it) : labels_.erase(it);
+  }
+
   lost_streak_ = ok ? 0 : lost_streak_ + 1;
   if (has_prev_ && ok) velocity_ = T_cw * T_cw_prev_.inverse();
   T_cw_prev_ = T_cw;

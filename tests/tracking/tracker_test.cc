@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -231,6 +232,33 @@ TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
   }
 }
 
+// The labels of tracks that ended are let go: labelling half of each frame's tracks as an
+// object for 40 frames, the tracker holds only labels of the tracks of its last frame (a long
+// live run would otherwise keep every labelled track ever seen).
+TEST(Tracker, LabelsOfEndedTracksAreLetGo) {
+  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  const std::string dir = kData + "/dev_corridor";
+  Tracker tracker(test::devRig(), TrackerParams());
+  std::set<long> ever;
+  std::size_t max_held = 0, last_frame_tracks = 0;
+  for (int i = 0; i < 40; ++i) {
+    StereoFrame f;
+    f.index = i;
+    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+    const TrackedFrame t = tracker.track(f);
+    max_held = std::max(max_held, tracker.numLabels());
+    std::map<long, int> labels;
+    for (const Feature& ft : t.features)
+      if (ft.track_id % 2 == 0) labels[ft.track_id] = 4;
+    for (const auto& [id, l] : labels) ever.insert(id);
+    tracker.setStaticLabels(labels);
+    last_frame_tracks = labels.size();
+  }
+  ASSERT_GT(ever.size(), 2 * last_frame_tracks) << "the tracks hardly changed (the test means nothing)";
+  EXPECT_LE(max_held, ever.size() / 2);
+  EXPECT_LE(max_held, 2 * last_frame_tracks + 50);
+}
 
 // Track recovery on dev_turntable: a feature with no match in the frame before continues a
 // track that ended a frame or two earlier. Tracks on the turning object (the detector misses

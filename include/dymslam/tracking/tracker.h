@@ -36,6 +36,8 @@ class Tracker {
   // Feedback from segmentation: label per track_id (0 = static). Tracks with a non-zero
   // label are not used for the pose from then on; a label of 0 clears an earlier one.
   void setStaticLabels(const std::map<long, int>& labels);
+  // How many tracks hold a label (those of the last frame, and ended ones that may be continued).
+  std::size_t numLabels() const { return labels_.size(); }
   // Map points refined by the local bundle adjustment (track id -> p_world): points the
   // tracker still holds take the refined position from the next frame on.
   void applyMapPoints(const std::unordered_map<long, Eigen::Vector3d>& points);
