@@ -16,8 +16,8 @@ set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 data="${DYMSLAM_DATA:-$root/../shared/data}"
-out="${1:-$(mktemp -d)}"
 [[ "${1:-}" == -h || "${1:-}" == --help ]] && { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0; }
+out="${1:-$(mktemp -d)}"
 for b in bin/dymslam_offline bin/dymslam_live bin/dymslam_eval lib/libfake_v4l2.so; do
   [[ -e "$build/$b" ]] || { echo "benchmark_realtime.sh: $build/$b not found; run scripts/build.sh first" >&2; exit 1; }
 done
@@ -62,7 +62,8 @@ if [[ "${LONG:-0}" == 1 ]]; then
   : > "$out/long_samples.txt"  # seconds since start, resident kB, frames written
   while kill -0 "$pid" 2>/dev/null; do
     rss=$(awk '/VmRSS/ {print $2}' "/proc/$pid/status" 2>/dev/null || echo 0)
-    n=$(wc -l < "$out/long/camera_tum.txt" 2>/dev/null || echo 0)
+    n=0
+    [[ -f "$out/long/camera_tum.txt" ]] && n=$(wc -l < "$out/long/camera_tum.txt")
     echo "$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { print b - a }') ${rss:-0} ${n:-0}" >> "$out/long_samples.txt"
     sleep 5
   done
@@ -109,11 +110,13 @@ if os.path.exists(f"{out}/long_samples.txt"):
     first, last = rate(0, 60), rate(T - 60, T)
     rows.append(("10-minute run: frames/s first / last minute", "%s / %s" % (f(first), f(last)), "within 10 %", ""))
     rows.append(("10-minute run: peak resident memory [MB]", f(max(r[1] for r in s) / 1024, "%.0f"), "<= 1536", ""))
-    ply = f"{out}/long/static_map.ply"
-    if os.path.exists(ply):
-        head = open(ply, "rb").read(400).decode("latin-1")
-        m = re.search(r"element vertex (\d+)", head)
-        rows.append(("10-minute run: static map points", m.group(1) if m else "-", "grows with space", "one pass of dev_corridor: see corridor"))
+    def points(ply):
+        if not os.path.exists(ply):
+            return "-"
+        m = re.search(r"element vertex (\d+)", open(ply, "rb").read(400).decode("latin-1"))
+        return m.group(1) if m else "-"
+    rows.append(("10-minute run: static map points", points(f"{out}/long/static_map.ply"), "grows with space",
+                 "one pass: %s" % points(f"{out}/corridor/static_map.ply")))
 print("\n%-46s %18s %14s   %s" % ("figure", "now", "needed", "beside it"))
 for r in rows:
     print("%-46s %18s %14s   %s" % r)
