@@ -1,15 +1,13 @@
 #include "dymslam/eval/run_output.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
-#include <sstream>
 
 #include "dymslam/core/atomic_file.h"
 
+#include "dymslam/trajectory/text_lines.h"
 #include "dymslam/trajectory/tum.h"
 
 namespace dymslam {
@@ -21,28 +19,17 @@ namespace {
 // The numbers of each data line ("nan" allowed, infinities not); `count` per line.
 Status forEachRow(const std::string& text, const std::string& name, std::size_t count, const char* what,
                   const std::function<void(const std::vector<double>&)>& fn) {
-  std::istringstream in(text);
-  std::string line;
   std::vector<double> v;
-  for (int n = 1; std::getline(in, line); ++n) {
-    const std::size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    v.clear();
-    std::istringstream tokens(line);
-    for (std::string tok; tokens >> tok;) {
-      char* end = nullptr;
-      const double x = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0' || std::isinf(x))
-        return Error{name + ":" + std::to_string(n) + ": not a number: '" + tok.substr(0, 40) + "'"};
-      v.push_back(x);
-    }
+  return detail::forEachDataLine(text, [&](int n, const std::string& line) -> Status {
+    if (!detail::parseNumbers(line, &v, "", true))
+      return Error{detail::where(name, n) + ": not numbers: '" + detail::excerpt(line) + "'"};
     if (v.size() != count)
-      return Error{name + ":" + std::to_string(n) + ": expected " + std::to_string(count) + " numbers (" + what +
-                   "), got " + std::to_string(v.size())};
-    if (!std::isfinite(v[0])) return Error{name + ":" + std::to_string(n) + ": the time is not a number"};
+      return Error{detail::where(name, n) + ": expected " + std::to_string(count) + " numbers (" + what + "), got " +
+                   std::to_string(v.size())};
+    if (!std::isfinite(v[0])) return Error{detail::where(name, n) + ": the time is not a number"};
     fn(v);
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 }  // namespace

@@ -357,15 +357,10 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       if (!obj.window.empty() && obj.window.back().index == frame.index) obj.window.back().T_object_camera = obj.T_co.inverse();
     }
     const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, feats);
-    // velocity over the recent poses (stereo depth noise makes one step too noisy)
-    // (of the pose's origin: it is refined against the stored points and less noisy)
     obj.c_history.emplace_back(frame.index, obj.T_wo);
     while (obj.c_history.size() > 16) obj.c_history.pop_front();
     if (has_cluster) obj.last_cluster = frame.index;
-    if (obj.c_history.size() >= 2) {
-      const auto& [i0, c0] = obj.c_history[obj.c_history.size() > 10 ? obj.c_history.size() - 10 : 0];
-      obj.v_world = (obj.T_wo.translation() - c0.translation()) / static_cast<double>(frame.index - i0);
-    }
+    obj.updateVelocity();
     if (!o.first_sight && frame.index == obj.last_seen + 1)  // rotation per frame (world), for the prediction
       obj.w_rot = nearestRotation(obj.T_wo.linear() * T_wo_prev.linear().transpose());
     else if (o.first_sight)
@@ -400,11 +395,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
             std::sort(a.features.begin(), a.features.end());
             a.features.erase(std::unique(a.features.begin(), a.features.end()), a.features.end());
           }
-        for (int& l : out.feature_labels)  // (its features carry its id)
-          if (l == obj.id) l = into;
-        for (Snapshot& s : history_)
-          for (auto& [t, l] : s.labels)
-            if (l == obj.id) l = into;
+        relabel(obj.id, into, &out.feature_labels);  // (its features carry its id)
         merged.push_back(obj.id);
         continue;
       }
@@ -413,11 +404,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       if (old >= 0) {  // a lost object seen from another side: it goes on under its id
         const int from = obj.id;
         continueAs(&objects_[old], X, &obj, &o);
-        for (int& l : out.feature_labels)
-          if (l == from) l = obj.id;
-        for (Snapshot& s : history_)
-          for (auto& [t, l] : s.labels)
-            if (l == from) l = obj.id;
+        relabel(from, obj.id, &out.feature_labels);
       }
     }
     if (obj.reported) {
@@ -496,6 +483,14 @@ void ObjectTracker::coast(const TrackedFrame& frame, ObjectFrameResult* out) {
     obj.last_output = frame.index;
     out->objects.push_back(std::move(o));
   }
+}
+
+void ObjectTracker::relabel(int from, int to, std::vector<int>* feature_labels) {
+  for (int& l : *feature_labels)
+    if (l == from) l = to;
+  for (Snapshot& s : history_)
+    for (auto& [t, l] : s.labels)
+      if (l == from) l = to;
 }
 
 // Most of the object's features lie on the dominant plane of the static features around it

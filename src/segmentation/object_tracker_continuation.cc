@@ -113,11 +113,7 @@ void ObjectTracker::continueAs(ObjectState* old, const SE3& X, ObjectState* obj,
   re(&o->T_camera_object);
   for (auto& e : o->earlier) re(&e.second);
   if (o->has_extent) o->has_extent = pointExtent(obj->points, &o->extent_min, &o->extent_max);
-  if (obj->c_history.size() >= 2) {  // (velocity of the new origin)
-    const auto& [i0, c0] = obj->c_history.front();
-    const auto& [i1, c1] = obj->c_history.back();
-    if (i1 > i0) obj->v_world = (c1.translation() - c0.translation()) / static_cast<double>(i1 - i0);
-  }
+  obj->updateVelocity();  // (of the new origin)
   // the frames between (if any): interpolated when it moved on steadily
   fillGap(old->T_wo, old->last_seen, old->v_world, o->earlier.empty() ? obj->last_seen : o->earlier.front().first,
           o->earlier.empty() ? obj->T_wo : o->earlier.front().second, &o->earlier);

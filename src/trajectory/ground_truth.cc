@@ -6,7 +6,7 @@
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/trajectory/kitti.h"
-#include "text_util.h"
+#include "dymslam/trajectory/text_lines.h"
 
 namespace dymslam {
 

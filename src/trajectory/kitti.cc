@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "dymslam/core/atomic_file.h"
-#include "text_util.h"
+#include "dymslam/trajectory/text_lines.h"
 
 namespace dymslam {
 

@@ -1,4 +1,4 @@
-#include "text_util.h"
+#include "dymslam/trajectory/text_lines.h"
 
 #include <cerrno>
 #include <cmath>
@@ -27,7 +27,7 @@ Status forEachDataLine(const std::string& text, const std::function<Status(int, 
   return Status::Ok();
 }
 
-bool parseNumbers(const std::string& line, std::vector<double>* out, const char* seps) {
+bool parseNumbers(const std::string& line, std::vector<double>* out, const char* seps, bool allow_nan) {
   out->clear();
   std::string delims = std::string(" \t\r") + seps;
   size_t pos = 0;
@@ -40,7 +40,7 @@ bool parseNumbers(const std::string& line, std::vector<double>* out, const char*
     char* stop = nullptr;
     errno = 0;
     const double v = std::strtod(tok.c_str(), &stop);
-    if (stop == tok.c_str() || *stop != '\0' || !std::isfinite(v)) return false;
+    if (stop == tok.c_str() || *stop != '\0' || std::isinf(v) || (std::isnan(v) && !allow_nan)) return false;
     out->push_back(v);
     pos = end;
   }

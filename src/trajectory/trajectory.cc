@@ -1,7 +1,7 @@
 #include "dymslam/trajectory/trajectory.h"
 
 #include "dymslam/core/atomic_file.h"
-#include "text_util.h"
+#include "dymslam/trajectory/text_lines.h"
 
 namespace dymslam {
 

@@ -24,6 +24,15 @@ inline std::string framePath(const std::string& dir, const char* cam, int i) {
   return dir + buf;
 }
 
+// Frame i of a dev_* sequence (colour left and right images) as the tracker takes it.
+inline StereoFrame loadStereoFrame(const std::string& dir, int i) {
+  StereoFrame f;
+  f.index = i;
+  f.left = cv::imread(framePath(dir, "image_2", i), cv::IMREAD_COLOR);
+  f.right = cv::imread(framePath(dir, "image_3", i), cv::IMREAD_COLOR);
+  return f;
+}
+
 inline bool loadPoses(const std::string& path, std::vector<SE3>* poses) {
   std::ifstream in(path);
   if (!in) return false;

@@ -30,11 +30,8 @@ RunResult runSequence(const std::string& name, int n_frames, const TrackerParams
   r.gt.resize(n_frames);
   Tracker tracker(test::devRig(), params);
   for (int i = 0; i < n_frames; ++i) {
-    StereoFrame f;
-    f.index = i;
+    StereoFrame f = test::loadStereoFrame(dir, i);
     f.timestamp = i / 15.0;
-    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
-    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
     if (std::isfinite(stress_x_keep)) test::blackenBackground(dir, i, stress_x_keep, r.gt[i], &f);
     const TrackedFrame t = tracker.track(f);
     r.est.push_back(t.T_world_camera);
@@ -156,13 +153,7 @@ TEST(Tracker, TurntableWithPartOfTheBackgroundRemoved) {
 TEST(Tracker, ObjectsLabelledInTheFrameBeforeGetDenserFeatures) {
   if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
   const std::string dir = kData + "/dev_corridor";
-  auto frame = [&](int i) {
-    StereoFrame f;
-    f.index = i;
-    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
-    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
-    return f;
-  };
+  auto frame = [&](int i) { return test::loadStereoFrame(dir, i); };
   const cv::Rect region(250, 120, 120, 100);
   auto countIn = [&](const TrackedFrame& t, int* stereo) {
     int n = 0;
@@ -204,11 +195,7 @@ TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
   Tracker tracker(test::devRig(), TrackerParams());
   std::map<long, int> labels;
   for (int i = 0; i < 6; ++i) {
-    StereoFrame f;
-    f.index = i;
-    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
-    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
-    const TrackedFrame t = tracker.track(f);
+    const TrackedFrame t = tracker.track(test::loadStereoFrame(dir, i));
     int n_labelled = 0;
     for (const Feature& ft : t.features) {
       if (labels.count(ft.track_id)) {
@@ -242,11 +229,7 @@ TEST(Tracker, LabelsOfEndedTracksAreLetGo) {
   std::set<long> ever;
   std::size_t max_held = 0, last_frame_tracks = 0;
   for (int i = 0; i < 40; ++i) {
-    StereoFrame f;
-    f.index = i;
-    f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
-    f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
-    const TrackedFrame t = tracker.track(f);
+    const TrackedFrame t = tracker.track(test::loadStereoFrame(dir, i));
     max_held = std::max(max_held, tracker.numLabels());
     std::map<long, int> labels;
     for (const Feature& ft : t.features)
@@ -286,11 +269,8 @@ TEST(Tracker, RecoveredTracksContinueTheSamePoints) {
     int on_object = 0, long_on_object = 0;
     *n_continued = *n_right = 0;
     for (int i = 0; i < 30; ++i) {
-      StereoFrame f;
-      f.index = i;
+      StereoFrame f = test::loadStereoFrame(dir, i);
       f.timestamp = i / 15.0;
-      f.left = cv::imread(test::framePath(dir, "image_2", i), cv::IMREAD_COLOR);
-      f.right = cv::imread(test::framePath(dir, "image_3", i), cv::IMREAD_COLOR);
       char mp[64];
       std::snprintf(mp, sizeof(mp), "/masks/%06d.png", i);
       const cv::Mat mask = cv::imread(dir + mp, cv::IMREAD_GRAYSCALE);

@@ -95,6 +95,14 @@ class ObjectTracker {
     std::optional<std::pair<std::uint64_t, SE3>> photo_motion;  // frame, its T_prev_cur by direct alignment
     double last_seen_time = 0;                            // the timestamp of last_seen (s)
     bool absorbed = false;  // continued by a newer object (it took the id): gone at the end of the frame
+    // v_world over its last up to 10 poses (stereo depth noise makes one step too noisy; of
+    // the pose's origin: it is refined against the stored points and less noisy).
+    void updateVelocity() {
+      if (c_history.size() < 2) return;
+      const auto& [i0, c0] = c_history[c_history.size() > 10 ? c_history.size() - 10 : 0];
+      const auto& [i1, c1] = c_history.back();
+      if (i1 > i0) v_world = (c1.translation() - c0.translation()) / static_cast<double>(i1 - i0);
+    }
   };
   struct Snapshot {
     std::uint64_t index = 0;
@@ -153,6 +161,8 @@ class ObjectTracker {
                        ObjectObservation* o) const;
   bool onStaticSurface(const TrackedFrame& frame, const std::vector<int>& labels, const std::vector<int>& feats) const;
   void coast(const TrackedFrame& frame, ObjectFrameResult* out);
+  // The id `from` becomes `to` in this frame's feature labels and in the history snapshots.
+  void relabel(int from, int to, std::vector<int>* feature_labels);
   void initPose(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   void storePoints(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats);
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,

@@ -1,4 +1,4 @@
-// Private helpers for the line-oriented text formats.
+// Helpers for the line-oriented text formats (trajectories, ground truth, the run's velocity files).
 #pragma once
 
 #include <functional>
@@ -14,8 +14,8 @@ namespace dymslam::detail {
 Status forEachDataLine(const std::string& text, const std::function<Status(int, const std::string&)>& fn);
 
 // Splits `line` on whitespace and the characters in `seps` and parses every
-// token as a double; false if a token is not a finite number.
-bool parseNumbers(const std::string& line, std::vector<double>* out, const char* seps = "");
+// token as a double; false if a token is not a finite number (or "nan", with allow_nan).
+bool parseNumbers(const std::string& line, std::vector<double>* out, const char* seps = "", bool allow_nan = false);
 
 std::string where(const std::string& name, int line);
 
