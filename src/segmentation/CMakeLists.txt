@@ -12,5 +12,6 @@ add_library(dymslam_segmentation
   object_tracker_continuation.cc
   object_tracker_merge.cc
   object_photometric.cc
+  object_surface.cc
 )
 target_link_libraries(dymslam_segmentation PUBLIC dymslam_core opencv_core Eigen3::Eigen PRIVATE dymslam_mapping dymslam_tracking opencv_calib3d opencv_imgproc)

@@ -1,0 +1,92 @@
+// An object's dense surface model and the alignment of a frame's dense points to it.
+//
+// The model is the object's dense stereo points (those direct alignment used: its pixels with
+// local disparity, background pixels dropped) fused in the object's own frame on a voxel grid:
+// per voxel the mean point and mean normal. A frame's points are aligned to it by point-to-plane
+// ICP (Gauss-Newton, Huber-weighted, correspondences from the voxel and its 26 neighbours), each
+// residual weighted by the point's stereo depth noise. Aligning to the model, not to the frame
+// before, measures the object's pose against everything seen of it: rotation error does not
+// build up frame by frame, and a small turn is measured against a surface fused from many views.
+// The result carries its information matrix (from the Jacobians and the noise), so the object's
+// window optimisation can weigh it against the feature residuals. Thread-free; deterministic.
+#pragma once
+
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dymslam/core/pose.h"
+#include "dymslam/core/stereo_rig.h"
+
+namespace dymslam {
+
+// A dense point of a frame (camera frame) with its surface normal (unit, facing the camera).
+struct SurfaceSample {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+};
+
+// Stereo depth noise of a point at depth z: z^2 / bf * sigma_disparity_px.
+inline double stereoDepthSigma(const StereoRig& rig, double z, double sigma_disparity_px) {
+  return z * z / rig.bf() * sigma_disparity_px;
+}
+
+class ObjectSurface {
+ public:
+  explicit ObjectSurface(double voxel_m = 0.02);
+
+  // The samples (camera frame) join the model at the object's pose T_object_camera.
+  void fuse(const std::vector<SurfaceSample>& samples, const SE3& T_object_camera);
+  // The model point (voxel mean) nearest to p (object frame) among the voxel of p and its 26
+  // neighbours whose normal is within acos(min_cos) of `normal`, with its normal; false when
+  // there is none.
+  bool nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& normal, double min_cos, Eigen::Vector3d* q,
+               Eigen::Vector3d* n) const;
+  std::size_t size() const { return voxels_.size(); }
+  double voxel() const { return voxel_; }
+  std::vector<SurfaceSample> points() const;  // the model (object frame), voxel by voxel
+  // The model in another object frame: every point p becomes X * p (X: new <- old).
+  void transform(const SE3& X);
+  void clear() { voxels_.clear(); }
+
+ private:
+  struct Voxel {
+    Eigen::Vector3d sum_p = Eigen::Vector3d::Zero(), sum_n = Eigen::Vector3d::Zero();
+    int count = 0;
+  };
+  std::int64_t key(const Eigen::Vector3i& c) const;
+  Eigen::Vector3i cell(const Eigen::Vector3d& p) const;
+
+  double voxel_;
+  std::unordered_map<std::int64_t, Voxel> voxels_;
+};
+
+struct SurfaceAlignOptions {
+  int max_iterations = 10;
+  double sigma_disparity_px = 0.3;  // the samples' disparity noise (their depth noise follows)
+  double gate_sigmas = 3.0;         // a correspondence: within this many depth sigmas (or 1.5 voxels)
+  double min_normal_cos = 0.9;      // a correspondence's normals agree within about 25 deg
+  double huber_sigmas = 2.0;        // Huber kernel of the normalised point-to-plane residual
+  double correlation = 1.0;         // the samples' noise is shared by about this many (smoothing): information / this
+  int min_inliers = 100;            // correspondences needed
+  double min_inlier_share = 0.3;    // of the samples
+};
+
+struct SurfaceAlignResult {
+  bool ok = false;
+  SE3 T_object_camera = SE3::Identity();
+  // Of a left perturbation exp([w, v]) * T_object_camera (rotation w first, then translation v,
+  // object frame): the inverse covariance of the estimate.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  int inliers = 0;
+  int iterations = 0;
+  double rms_sigmas = 0;  // RMS normalised residual of the inliers at the end
+};
+
+// Aligns the samples (camera frame) to the model, starting at T_init (object <- camera).
+SurfaceAlignResult alignToSurface(const ObjectSurface& model, const std::vector<SurfaceSample>& samples,
+                                  const SE3& T_init, const StereoRig& rig, const SurfaceAlignOptions& opt = {});
+
+}  // namespace dymslam
