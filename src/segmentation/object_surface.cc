@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include "dymslam/core/lie.h"
 
@@ -33,10 +34,40 @@ void ObjectSurface::fuse(const std::vector<SurfaceSample>& samples, const SE3& T
     v.sum_n += R * s.n;
     ++v.count;
   }
+  updateNormals();
+}
+
+void ObjectSurface::updateNormals() {
+  for (auto& [k, v] : voxels_) {
+    const Eigen::Vector3d centre = v.sum_p / v.count;
+    const Eigen::Vector3i c = cell(centre);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = voxels_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == voxels_.end()) continue;
+          const Eigen::Vector3d q = it->second.sum_p / it->second.count;
+          m += q;
+          S += q * q.transpose();
+          ++n;
+        }
+    v.normal.setZero();
+    if (n < 4) continue;
+    m /= n;
+    const Eigen::Matrix3d C = S / n - m * m.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(C);
+    Eigen::Vector3d nrm = es.eigenvectors().col(0);
+    if (nrm.dot(v.sum_n) < 0) nrm = -nrm;
+    v.normal = nrm.normalized();
+  }
 }
 
 bool ObjectSurface::nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& normal, double min_cos, Eigen::Vector3d* q,
-                            Eigen::Vector3d* n) const {
+                            Eigen::Vector3d* n, int* count) const {
   const Eigen::Vector3i c = cell(p);
   double best = std::numeric_limits<double>::infinity();
   for (int dz = -1; dz <= 1; ++dz)
@@ -47,12 +78,13 @@ bool ObjectSurface::nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& nor
         const Voxel& v = it->second;
         const Eigen::Vector3d m = v.sum_p / v.count;
         const double d = (m - p).squaredNorm();
-        if (d >= best || v.sum_n.norm() < 1e-9) continue;
-        const Eigen::Vector3d vn = v.sum_n.normalized();
+        if (d >= best || v.normal.squaredNorm() < 0.5) continue;
+        const Eigen::Vector3d& vn = v.normal;
         if (vn.dot(normal) < min_cos) continue;
         best = d;
         *q = m;
         *n = vn;
+        if (count) *count = v.count;
       }
   return std::isfinite(best);
 }
@@ -61,8 +93,8 @@ std::vector<SurfaceSample> ObjectSurface::points() const {
   std::vector<std::pair<std::int64_t, SurfaceSample>> all;
   all.reserve(voxels_.size());
   for (const auto& [k, v] : voxels_) {
-    if (v.sum_n.norm() < 1e-9) continue;
-    all.push_back({k, SurfaceSample{v.sum_p / v.count, v.sum_n.normalized()}});
+    if (v.normal.squaredNorm() < 0.5) continue;
+    all.push_back({k, SurfaceSample{v.sum_p / v.count, v.normal}});
   }
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });  // deterministic order
   std::vector<SurfaceSample> out;
@@ -71,15 +103,52 @@ std::vector<SurfaceSample> ObjectSurface::points() const {
   return out;
 }
 
+cv::Mat ObjectSurface::renderDepth(const SE3& T_camera_object, const StereoRig& rig, int min_count) const {
+  cv::Mat depth(rig.height, rig.width, CV_32F, cv::Scalar(0));
+  const Eigen::Matrix3d R = T_camera_object.linear();
+  for (const auto& [k, v] : voxels_) {
+    if (v.count < min_count || v.normal.squaredNorm() < 0.5) continue;
+    const Eigen::Vector3d p = T_camera_object * (v.sum_p / v.count), n = R * v.normal;
+    if (p.z() <= 0.05) continue;
+    const double u = rig.fx * p.x() / p.z() + rig.cx, w = rig.fy * p.y() / p.z() + rig.cy;
+    const int r = std::max(1, static_cast<int>(std::ceil(0.5 * voxel_ * rig.fx / p.z())));
+    const double np = n.dot(p);
+    for (int y = static_cast<int>(std::floor(w)) - r; y <= static_cast<int>(std::ceil(w)) + r; ++y)
+      for (int x = static_cast<int>(std::floor(u)) - r; x <= static_cast<int>(std::ceil(u)) + r; ++x) {
+        if (x < 0 || y < 0 || x >= rig.width || y >= rig.height) continue;
+        const Eigen::Vector3d ray((x - rig.cx) / rig.fx, (y - rig.cy) / rig.fy, 1.0);
+        const double nr = n.dot(ray);
+        if (std::abs(nr) < 1e-6) continue;
+        const double z = np / nr;  // the ray meets the voxel's plane
+        const Eigen::Vector3d q = ray * z;
+        if (z <= 0.05 || (q - p).norm() > 0.5 * voxel_ * std::sqrt(3.0)) continue;
+        float& d = depth.at<float>(y, x);
+        if (d == 0 || z < d) d = static_cast<float>(z);
+      }
+  }
+  return depth;
+}
+
 void ObjectSurface::transform(const SE3& X) {
   std::unordered_map<std::int64_t, Voxel> moved;
-  for (const SurfaceSample& s : points()) {
-    Voxel& v = moved[key(cell(X * s.p))];
-    v.sum_p += X * s.p;
-    v.sum_n += X.linear() * s.n;
-    ++v.count;
+  for (const auto& [k, v] : voxels_) {
+    Voxel& m = moved[key(cell(X * (v.sum_p / v.count)))];
+    m.sum_p += (X * (v.sum_p / v.count)) * v.count;
+    m.sum_n += X.linear() * v.sum_n;
+    m.count += v.count;
   }
   voxels_ = std::move(moved);
+  updateNormals();
+}
+
+void ObjectSurface::merge(const ObjectSurface& other) {
+  for (const auto& [k, v] : other.voxels_) {
+    Voxel& m = voxels_[key(cell(v.sum_p / v.count))];
+    m.sum_p += v.sum_p;
+    m.sum_n += v.sum_n;
+    m.count += v.count;
+  }
+  updateNormals();
 }
 
 SurfaceAlignResult alignToSurface(const ObjectSurface& model, const std::vector<SurfaceSample>& samples,
@@ -104,15 +173,17 @@ SurfaceAlignResult alignToSurface(const ObjectSurface& model, const std::vector<
     for (std::size_t i = 0; i < samples.size(); ++i) {
       const Eigen::Vector3d p = T * samples[i].p;
       Eigen::Vector3d q, n;
+      int count = 1;
       // the frame's normal and the model's must agree: the other side of a thin part, or a voxel
       // astride an edge (its mean off both faces), is not a match
-      if (!model.nearest(p, T.linear() * samples[i].n, opt.min_normal_cos, &q, &n)) continue;
+      if (!model.nearest(p, T.linear() * samples[i].n, opt.min_normal_cos, &q, &n, &count)) continue;
       const double gate = std::max(opt.gate_sigmas * sigma[i], 1.5 * model.voxel());
       if ((p - q).norm() > gate) continue;
-      const double r = n.dot(p - q) / sigma[i];
+      const double si = sigma[i] * std::sqrt(1.0 + 1.0 / std::max(1, count));
+      const double r = n.dot(p - q) / si;
       Vec6 J;
-      J.head<3>() = p.cross(n) / sigma[i];
-      J.tail<3>() = n / sigma[i];
+      J.head<3>() = p.cross(n) / si;
+      J.tail<3>() = n / si;
       const double a = std::abs(r), w = a <= opt.huber_sigmas ? 1.0 : opt.huber_sigmas / a;
       H += w * J * J.transpose();
       g += w * r * J;

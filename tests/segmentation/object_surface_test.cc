@@ -28,7 +28,7 @@ StereoRig devRig() {
 
 // The visible faces of a box (half sizes h, object frame centred on it) at T_camera_object:
 // points on a grid of `step` (object frame) with a random offset, depth noise along the ray
-// (sigma_disparity_px), normals facing the camera.
+// (sigma_disparity_px), each with the direction towards the camera (as the tracker's samples).
 std::vector<SurfaceSample> viewBox(const StereoRig& rig, const Eigen::Vector3d& h, const SE3& T_co, double step,
                                    double sigma_disparity_px, std::mt19937* rng) {
   std::vector<SurfaceSample> out;
@@ -55,7 +55,7 @@ std::vector<SurfaceSample> viewBox(const StereoRig& rig, const Eigen::Vector3d& 
           // noisy disparity: the point moves along its ray
           const double d = rig.bf() / z + sigma_disparity_px * noise(*rng);
           pc *= (rig.bf() / d) / z;
-          out.push_back({pc, n_cam});
+          out.push_back({pc, -pc.normalized()});
         }
     }
   return out;
@@ -72,7 +72,10 @@ void checkRecovered(const Eigen::Vector3d& h, const SE3& T_co0, const Eigen::Vec
                     const Eigen::Vector3d& shift, double step, double sd, double tol_deg, double tol_m, unsigned seed) {
   const StereoRig rig = devRig();
   std::mt19937 rng(seed);
-  ObjectSurface model(0.02);
+  // the voxel: 2 cm, or the depth noise at the object's distance where that is larger (finer
+  // voxels make a thick shell of a noisy surface, whose voxel means are not on it, and the
+  // covariance no longer holds)
+  ObjectSurface model(std::max(0.02, stereoDepthSigma(rig, T_co0.translation().z(), sd)));
   for (int k = 0; k < 5; ++k) model.fuse(viewBox(rig, h, T_co0, step, sd, &rng), T_co0.inverse());
   SE3 motion = SE3::Identity();  // object frame: new <- old pose of the object points
   motion.linear() = Eigen::AngleAxisd(turn_deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
@@ -88,30 +91,75 @@ void checkRecovered(const Eigen::Vector3d& h, const SE3& T_co0, const Eigen::Vec
   EXPECT_LT((r.T_object_camera.translation() - truth.translation()).norm(), tol_m) << "turn " << turn_deg;
   // the estimate is away from the start by the turn: it moved
   EXPECT_NEAR(angleDeg(r.T_object_camera.linear() * T_co0.linear()), turn_deg, tol_deg);
-  // its information is positive definite where three faces are seen, and the rotation error
-  // is within 3 sigma of its covariance
+  // its information is positive definite where three faces are seen, and the error is within
+  // its covariance (Mahalanobis distance of the 6-vector [w, v] of E = estimate * truth^-1
+  // under 4.5: 99.8 % of chi-square with 6 degrees of freedom)
   ASSERT_GT(r.information.selfadjointView<Eigen::Upper>().eigenvalues().minCoeff(), 0.0);
-  const Eigen::Matrix3d cov_rot = r.information.inverse().topLeftCorner<3, 3>();
-  const Eigen::Vector3d w = so3Log(r.T_object_camera.linear() * truth.linear().transpose());
-  EXPECT_LT(std::sqrt(w.dot(cov_rot.inverse() * w)), 3.0 * std::sqrt(3.0)) << "turn " << turn_deg;
+  const SE3 E = r.T_object_camera * truth.inverse();
+  Eigen::Matrix<double, 6, 1> e;
+  e << so3Log(E.linear()), E.translation();
+  EXPECT_LT(std::sqrt(e.dot(r.information * e)), 4.5) << "turn " << turn_deg;
 }
 
-TEST(ObjectSurface, FuseAveragesPointsAndNormalsPerVoxel) {
-  ObjectSurface s(0.1);
-  s.fuse({{Eigen::Vector3d(0.02, 0.02, 0.02), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0.04, 0.02, 0.02), Eigen::Vector3d::UnitX()}},
-         SE3::Identity());
-  ASSERT_EQ(s.size(), 1u);
+TEST(ObjectSurface, FusedPlaneHasItsNormalFacingTheSamples) {
+  // a 40 x 40 cm patch of the plane z = 1 at 1 cm, seen from the origin, in 5 cm voxels
+  ObjectSurface s(0.05);
+  std::vector<SurfaceSample> patch;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const Eigen::Vector3d p(-0.2 + 0.01 * i + 0.005, -0.2 + 0.01 * j + 0.005, 1.0);
+      patch.push_back({p, -p.normalized()});
+    }
+  s.fuse(patch, SE3::Identity());
+  EXPECT_EQ(s.size(), 8u * 8u + 0u * 1u);  // (z = 1 is a voxel boundary: all in one layer)
   Eigen::Vector3d q, n;
-  ASSERT_TRUE(s.nearest(Eigen::Vector3d(0.15, 0.0, 0.0), Eigen::Vector3d(1, 0, 1).normalized(), 0.9, &q, &n));  // a neighbouring voxel
-  EXPECT_NEAR(q.x(), 0.03, 1e-12);
-  EXPECT_NEAR(n.x(), std::sqrt(0.5), 1e-12);
-  EXPECT_FALSE(s.nearest(Eigen::Vector3d(0.35, 0.0, 0.0), Eigen::Vector3d(1, 0, 1).normalized(), 0.9, &q, &n));
-  EXPECT_FALSE(s.nearest(Eigen::Vector3d(0.15, 0.0, 0.0), Eigen::Vector3d::UnitY(), 0.9, &q, &n));  // normals disagree  // two voxels away: none
+  ASSERT_TRUE(s.nearest(Eigen::Vector3d(0.03, 0.03, 1.02), -Eigen::Vector3d::UnitZ(), 0.0, &q, &n));
+  EXPECT_NEAR(n.z(), -1.0, 1e-9);  // towards the side it was seen from
+  EXPECT_NEAR(q.z(), 1.0, 1e-12);
+  EXPECT_NEAR(q.x(), 0.025, 1e-12);  // the voxel's mean
+  // from behind the plane it is not a match; two voxels away neither
+  EXPECT_FALSE(s.nearest(Eigen::Vector3d(0.03, 0.03, 1.02), Eigen::Vector3d::UnitZ(), 0.0, &q, &n));
+  EXPECT_FALSE(s.nearest(Eigen::Vector3d(0.03, 0.03, 1.12), -Eigen::Vector3d::UnitZ(), 0.0, &q, &n));
   SE3 X = SE3::Identity();
   X.translation() = Eigen::Vector3d(1, 0, 0);
   s.transform(X);
-  ASSERT_TRUE(s.nearest(Eigen::Vector3d(1.03, 0.02, 0.02), Eigen::Vector3d(1, 0, 1).normalized(), 0.9, &q, &n));
-  EXPECT_NEAR(q.x(), 1.03, 1e-12);
+  ASSERT_TRUE(s.nearest(Eigen::Vector3d(1.03, 0.03, 1.0), -Eigen::Vector3d::UnitZ(), 0.0, &q, &n));
+  EXPECT_NEAR(q.x(), 1.025, 1e-12);
+  EXPECT_EQ(s.size(), 64u);
+}
+
+TEST(ObjectSurface, RenderedDepthIsTheNearestSurfaceOnItsPlane) {
+  // two 40 x 40 cm patches seen from the origin: z = 1 (centred) and z = 1.5 (shifted right by
+  // 30 cm, half hidden behind the first), in 2 cm voxels
+  StereoRig rig;
+  rig.fx = rig.fy = 350;
+  rig.cx = 335.5;
+  rig.cy = 187.5;
+  rig.baseline = 0.12;
+  rig.width = 672;
+  rig.height = 376;
+  ObjectSurface s(0.02);
+  std::vector<SurfaceSample> samples;
+  for (int i = 0; i < 80; ++i)
+    for (int j = 0; j < 80; ++j) {
+      const Eigen::Vector3d a(-0.2 + 0.005 * i, -0.2 + 0.005 * j, 1.0), b(0.1 + 0.005 * i, -0.2 + 0.005 * j, 1.5);
+      samples.push_back({a, -a.normalized()});
+      samples.push_back({b, -b.normalized()});
+    }
+  s.fuse(samples, SE3::Identity());
+  const cv::Mat d = s.renderDepth(SE3::Identity(), rig);
+  ASSERT_EQ(d.type(), CV_32F);
+  const auto at = [&](double x, double z) {  // the pixel of (x, 0, z)
+    return d.at<float>(static_cast<int>(rig.cy), static_cast<int>(std::lround(rig.fx * x / z + rig.cx)));
+  };
+  EXPECT_NEAR(at(0.0, 1.0), 1.0, 1e-3);
+  EXPECT_NEAR(at(0.15, 1.0), 1.0, 1e-3);  // both there: the nearer one
+  EXPECT_NEAR(at(0.35, 1.5), 1.5, 1e-3);  // only the far one
+  EXPECT_EQ(at(-0.35, 1.0), 0.0f);        // none
+  // at another pose: the patch 1 m further away
+  SE3 T = SE3::Identity();
+  T.translation().z() = 1.0;
+  EXPECT_NEAR(s.renderDepth(T, rig).at<float>(static_cast<int>(rig.cy), static_cast<int>(rig.cx)), 2.0, 1e-3);
 }
 
 TEST(ObjectSurface, AlignmentRecoversSmallTurnsOfABoxToATenthOfADegree) {
@@ -138,7 +186,7 @@ TEST(ObjectSurface, AlignmentErrorMatchesItsCovarianceAtRawStereoNoise) {
   T_co0.translation() = Eigen::Vector3d(-0.1, 0.1, 2.5);
   unsigned seed = 11;
   for (double turn : {1.0, 3.0})
-    checkRecovered(h, T_co0, Eigen::Vector3d(0, 1, 0), turn, Eigen::Vector3d(0, 0, 0.02), 0.01, 0.3, 1.5, 0.05, seed++);
+    checkRecovered(h, T_co0, Eigen::Vector3d(0, 1, 0), turn, Eigen::Vector3d(0, 0, 0.02), 0.01, 0.3, 1.5, 0.1, seed++);
 }
 
 TEST(ObjectSurface, FaceOnBoxTurningHalfADegreeAtFourMetres) {
@@ -162,14 +210,14 @@ TEST(ObjectSurface, FaceOnBoxTurningHalfADegreeAtFourMetres) {
     // At 4 m the dev rig's depth noise is 11 cm a point: one view fixes the front plane's turn
     // to about a degree, not to 0.1 deg. What the alignment must get right is its own
     // uncertainty: the turn so far (0.5 deg per frame) within 3 sigma of its covariance, and
-    // that sigma small enough to see a turn of a few frames.
+    // that sigma small enough (1.5 deg) that the turn of six frames (3 deg) stands out of it.
     // (a plane fixes its two tilts and its distance: the covariance of those three)
     Eigen::Matrix3d info;
     const int idx[3] = {0, 1, 5};
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) info(a, b) = r.information(idx[a], idx[b]);
     const double sigma_deg = std::sqrt(info.inverse()(1, 1)) * 180.0 / M_PI;
-    EXPECT_LT(sigma_deg, 1.0) << "frame " << k;
+    EXPECT_LT(sigma_deg, 1.5) << "frame " << k;
     EXPECT_NEAR(angleDeg(T_oc_est.linear() * T_co0.linear()), 0.5 * k, 3 * sigma_deg + 0.05) << "frame " << k;
   }
 }

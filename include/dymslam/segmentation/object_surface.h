@@ -16,13 +16,15 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "dymslam/core/pose.h"
 #include "dymslam/core/stereo_rig.h"
 
 namespace dymslam {
 
-// A dense point of a frame (camera frame) with its surface normal (unit, facing the camera).
+// A dense point of a frame (camera frame) and a unit direction on the side it is seen from:
+// its surface normal where known, else the direction towards the camera.
 struct SurfaceSample {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
@@ -33,6 +35,9 @@ inline double stereoDepthSigma(const StereoRig& rig, double z, double sigma_disp
   return z * z / rig.bf() * sigma_disparity_px;
 }
 
+// The voxel should be no finer than the samples' depth noise: finer, a noisy surface fills a
+// thick shell of voxels whose means are not on it (the alignment's covariance then understates
+// its error).
 class ObjectSurface {
  public:
   explicit ObjectSurface(double voxel_m = 0.02);
@@ -40,22 +45,33 @@ class ObjectSurface {
   // The samples (camera frame) join the model at the object's pose T_object_camera.
   void fuse(const std::vector<SurfaceSample>& samples, const SE3& T_object_camera);
   // The model point (voxel mean) nearest to p (object frame) among the voxel of p and its 26
-  // neighbours whose normal is within acos(min_cos) of `normal`, with its normal; false when
-  // there is none.
+  // neighbours whose normal is within acos(min_cos) of `normal`, with its normal (and, if
+  // count is not null, how many samples it averages); false when there is none.
   bool nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& normal, double min_cos, Eigen::Vector3d* q,
-               Eigen::Vector3d* n) const;
+               Eigen::Vector3d* n, int* count = nullptr) const;
   std::size_t size() const { return voxels_.size(); }
   double voxel() const { return voxel_; }
   std::vector<SurfaceSample> points() const;  // the model (object frame), voxel by voxel
   // The model in another object frame: every point p becomes X * p (X: new <- old).
   void transform(const SE3& X);
+  // The model's depth in a camera at T_camera_object (CV_32F, rig.width x rig.height, 0: none):
+  // each voxel seen at least min_count times is a small disc on its fitted plane (radius: half
+  // a voxel), nearest surface first.
+  cv::Mat renderDepth(const SE3& T_camera_object, const StereoRig& rig, int min_count = 2) const;
+  // Another model of the same object (same frame) joins this one, voxel by voxel.
+  void merge(const ObjectSurface& other);
   void clear() { voxels_.clear(); }
 
  private:
   struct Voxel {
     Eigen::Vector3d sum_p = Eigen::Vector3d::Zero(), sum_n = Eigen::Vector3d::Zero();
     int count = 0;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // fitted to the neighbours (zero: too few)
   };
+  // Each voxel's normal: the plane through its and its neighbours' means (at least 4 of them;
+  // a single frame's depth is too noisy at the voxel's scale for a normal of its own), facing
+  // the way its samples' normals do.
+  void updateNormals();
   std::int64_t key(const Eigen::Vector3i& c) const;
   Eigen::Vector3i cell(const Eigen::Vector3d& p) const;
 
@@ -67,7 +83,9 @@ struct SurfaceAlignOptions {
   int max_iterations = 10;
   double sigma_disparity_px = 0.3;  // the samples' disparity noise (their depth noise follows)
   double gate_sigmas = 3.0;         // a correspondence: within this many depth sigmas (or 1.5 voxels)
-  double min_normal_cos = 0.9;      // a correspondence's normals agree within about 25 deg
+  // a correspondence: the model's normal and the sample's direction agree this well (0: the
+  // model's surface faces the sample's side; higher where samples carry normals of their own)
+  double min_normal_cos = 0.0;
   double huber_sigmas = 2.0;        // Huber kernel of the normalised point-to-plane residual
   double correlation = 1.0;         // the samples' noise is shared by about this many (smoothing): information / this
   int min_inliers = 100;            // correspondences needed
@@ -85,7 +103,9 @@ struct SurfaceAlignResult {
   double rms_sigmas = 0;  // RMS normalised residual of the inliers at the end
 };
 
-// Aligns the samples (camera frame) to the model, starting at T_init (object <- camera).
+// Aligns the samples (camera frame) to the model, starting at T_init (object <- camera). A
+// residual's variance is the sample's depth noise plus the model point's (the same noise over
+// the samples its voxel averages).
 SurfaceAlignResult alignToSurface(const ObjectSurface& model, const std::vector<SurfaceSample>& samples,
                                   const SE3& T_init, const StereoRig& rig, const SurfaceAlignOptions& opt = {});
 
