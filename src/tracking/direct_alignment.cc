@@ -151,15 +151,22 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
 }
 
 cv::Mat regionDisparity(const cv::Mat& left, const cv::Mat& right, cv::Rect region, double lo, double hi, int block) {
+  region &= cv::Rect(0, 0, left.cols, left.rows);
+  cv::Mat out(region.size(), CV_32F, cv::Scalar(0));
+  // A pixel of the region matches at most region.x + region.width - 1 px to its left (a range
+  // beyond, or one not finite, would size the matcher's buffers from nonsense).
+  hi = std::min(hi, static_cast<double>(region.x + region.width - 1));
+  if (region.empty() || !std::isfinite(lo) || !std::isfinite(hi) || lo > hi) return out;
   const int min_d = std::max(0, static_cast<int>(std::floor(lo)));
-  const int num_d = std::max(16, (static_cast<int>(std::ceil(hi)) - min_d + 1 + 15) / 16 * 16);
+  int num_d = std::max(16, (static_cast<int>(std::ceil(hi)) - min_d + 1 + 15) / 16 * 16);
   const int x0 = std::max(0, region.x - min_d - num_d - block);
   const cv::Rect band(x0, region.y, region.x + region.width - x0, region.height);
+  if (min_d + num_d + block > band.width) num_d = (band.width - min_d - block) / 16 * 16;  // (the image's left edge)
+  if (num_d < 16) return out;
   auto sgbm = cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block, 32 * block * block, 1, 31, 10, 0, 0,
                                      cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat d16;
   sgbm->compute(left(band), right(band), d16);
-  cv::Mat out(region.size(), CV_32F, cv::Scalar(0));
   for (int y = 0; y < region.height; ++y) {
     const short* s = d16.ptr<short>(y) + (region.x - x0);
     float* o = out.ptr<float>(y);

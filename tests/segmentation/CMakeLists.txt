@@ -12,3 +12,8 @@ target_link_libraries(segmentation_bench PRIVATE dymslam_segmentation)
 # the ground-truth masks and object poses. Usage: segmentation_eval <sequence_dir> [n_frames]
 add_executable(segmentation_eval segmentation_eval.cc)
 target_link_libraries(segmentation_eval PRIVATE dymslam_segmentation dymslam_tracking opencv_imgcodecs)
+
+# Real-data measurement (not a test): direct alignment of one object against the ground truth,
+# input by input. Usage: photometric_eval <sequence_dir> <gt_object_id> [first last] [--gap N]
+add_executable(photometric_eval photometric_eval.cc)
+target_link_libraries(photometric_eval PRIVATE dymslam_segmentation dymslam_tracking opencv_imgcodecs opencv_imgproc)

@@ -29,31 +29,6 @@
 
 using namespace dymslam;
 
-namespace {
-
-// objects.txt: frame id <12 numbers> visible_pixels
-std::map<int, std::map<int, SE3>> loadObjects(const std::string& path) {
-  std::map<int, std::map<int, SE3>> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    int f, id;
-    Eigen::Matrix<double, 3, 4> m;
-    ss >> f >> id;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) ss >> m(r, c);
-    if (!ss) continue;
-    SE3 T = SE3::Identity();
-    T.linear() = nearestRotation(m.leftCols<3>());
-    T.translation() = m.col(3);
-    out[f][id] = T;
-  }
-  return out;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -68,7 +43,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot read %s/poses.txt\n", dir.c_str());
     return 1;
   }
-  const auto gt_objects = loadObjects(dir + "/objects.txt");
+  const auto gt_objects = test::loadObjectPoses(dir + "/objects.txt");
   int n = static_cast<int>(gt.size());
   if (argc > 2) n = std::min(n, std::atoi(argv[2]));
   const StereoRig rig = test::devRig();

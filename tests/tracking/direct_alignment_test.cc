@@ -71,5 +71,20 @@ TEST(RegionDisparity, ValuesStayInTheRange) {
   EXPECT_GT(box_ok, 0.9 * 70 * 50);
 }
 
+TEST(RegionDisparity, ARangeBeyondTheImageGivesNoDisparityAndNoThrow) {
+  // a range from a bad depth (1 mm: 42000 px), a range past the region's left end, and one
+  // that is not finite: no matches, and the matcher's buffers are not sized from them
+  const Pair p;
+  const cv::Rect region(110, 30, 100, 80);
+  for (const auto& [lo, hi] : {std::pair<double, double>{1.0, 42000.0}, {400.0, 420.0}, {std::nan(""), 15.0}, {2.0, 1e300}}) {
+    cv::Mat d;
+    ASSERT_NO_THROW(d = regionDisparity(p.left, p.right, region, lo, hi, 5)) << lo << " " << hi;
+    ASSERT_EQ(d.size(), region.size());
+    if (lo >= 400 || std::isnan(lo)) EXPECT_EQ(cv::countNonZero(d), 0) << lo;
+  }
+  // a region partly outside the image: cut to it
+  EXPECT_EQ(regionDisparity(p.left, p.right, cv::Rect(p.left.cols - 20, 30, 100, 80), 1.0, 15.0, 5).cols, 20);
+}
+
 }  // namespace
 }  // namespace dymslam

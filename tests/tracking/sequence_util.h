@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -51,6 +52,28 @@ inline bool loadPoses(const std::string& path, std::vector<SE3>* poses) {
   return true;
 }
 
+// objects.txt of a dev sequence: frame id <12 numbers of T_world_object> visible_pixels, as
+// frame -> id -> T_world_object.
+inline std::map<int, std::map<int, SE3>> loadObjectPoses(const std::string& path) {
+  std::map<int, std::map<int, SE3>> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    int f, id;
+    Eigen::Matrix<double, 3, 4> m;
+    ss >> f >> id;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) ss >> m(r, c);
+    if (!ss) continue;
+    SE3 T = SE3::Identity();
+    T.linear() = nearestRotation(m.leftCols<3>());
+    T.translation() = m.col(3);
+    out[f][id] = T;
+  }
+  return out;
+}
 
 struct TrajectoryErrors {
   double ate_rmse_m = 0;       // after SE(3) alignment
