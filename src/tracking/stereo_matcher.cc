@@ -88,19 +88,39 @@ bool searchDisparitySad(const cv::Mat& left_gray, const cv::Mat& right_gray, int
   // window over them.
   const int span = d_max - d_min + 1;
   const int x0 = u_left - d_max - w, x1 = u_left - d_min + w;  // right columns used
-  std::vector<int> col(x1 - x0 + 1, 0);
+  // Candidates by right column, j = 0 .. span - 1 at ur = u_left - d_max + j (disparity
+  // d_max - j): the costs of all of them are summed pixel by pixel of the left patch over
+  // contiguous right pixels, a loop the compiler vectorises (the same integers as one
+  // candidate at a time).
+  thread_local std::vector<int> col, dm, cost_j, cost;
+  col.assign(x1 - x0 + 1, 0);
   for (int y = -w; y <= w; ++y) {
     const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y);
     for (int x = x0; x <= x1; ++x) col[x - x0] += pr[x];
   }
-  std::vector<int> cost(span);
-  for (int k = 0; k < span; ++k) {
-    const int ur = u_left - (d_min + k);
-    int sum_r = 0;
-    for (int x = ur - w; x <= ur + w; ++x) sum_r += col[x - x0];
-    const int dm = sum_l - sum_r;
-    cost[k] = zsad(left_gray, right_gray, u_left, ur, v, w, n, dm);
+  dm.resize(span);
+  cost_j.assign(span, 0);
+  {
+    int sum_r = 0;  // the window of 2w + 1 column sums centred on ur = u_left - d_max + j
+    for (int x = 0; x < 2 * w + 1; ++x) sum_r += col[x];
+    for (int j = 0; j < span; ++j) {
+      if (j > 0) sum_r += col[j + 2 * w] - col[j - 1];
+      dm[j] = sum_l - sum_r;
+    }
   }
+  for (int y = -w; y <= w; ++y) {
+    const std::uint8_t* pl = left_gray.ptr<std::uint8_t>(v + y) + u_left;
+    const std::uint8_t* pr = right_gray.ptr<std::uint8_t>(v + y) + (u_left - d_max);
+    for (int x = -w; x <= w; ++x) {
+      const int nl = n * pl[x];
+      const std::uint8_t* r = pr + x;
+      int* c = cost_j.data();
+      const int* m = dm.data();
+      for (int j = 0; j < span; ++j) c[j] += std::abs(nl - n * r[j] - m[j]);
+    }
+  }
+  cost.resize(span);
+  for (int k = 0; k < span; ++k) cost[k] = cost_j[span - 1 - k];  // k: disparity - d_min
   int best = 0;
   double delta = 0;
   if (!costMinimum(cost.data(), span, &best, &delta)) return false;
