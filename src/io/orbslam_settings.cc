@@ -164,6 +164,8 @@ void readExplicitRectification(Reader& rd, StereoCalibration& c) {
 }  // namespace
 
 Result<StereoCalibration> readOrbSlamSettings(const cv::FileNode& root, const std::string& source) {
+  if (!root.isMap() || root.size() == 0)
+    return Error{source + ": no camera settings (the file's top level is not a map of 'Key: value' lines)"};
   Reader rd(root);
   StereoCalibration c;
   if (rd.has("Camera.type")) {

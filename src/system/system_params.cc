@@ -32,6 +32,7 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 // "Tracker."): within 2 edits of its name or sharing its first 5 letters.
 std::vector<std::string> nearMissSections(const cv::FileNode& root, const std::vector<std::string>& sections) {
   std::vector<std::string> out;
+  if (!root.isMap()) return out;
   for (const std::string& key : root.keys()) {
     const std::size_t dot = key.find('.');
     if (dot == std::string::npos) continue;
@@ -49,6 +50,10 @@ std::vector<std::string> nearMissSections(const cv::FileNode& root, const std::v
 }  // namespace
 
 Status SystemParams::load(const cv::FileNode& root) {
+  // (an empty document has no settings: the defaults; any other top level but a map is no
+  // settings file)
+  if (!root.empty() && !root.isNone() && !root.isMap())
+    return Error{"the top level is not a map of 'Key: value' settings"};
   std::vector<std::string> errors;
   const ParamKeyLog log;  // the keys the modules read, for the check of unknown keys below
   ParamReader r(root, "System.");
@@ -112,7 +117,10 @@ Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
   } catch (const cv::Exception& e) {
     return Error{"settings file '" + yaml_path + "' is not valid YAML: " + e.what()};
   }
-  Status s = p.load(fs.root());
+  const cv::FileNode root = fs.root();
+  if (root.empty() || root.isNone() || (root.isMap() && root.size() == 0))
+    return Error{"settings file '" + yaml_path + "' holds no settings (expected 'Key: value' lines)"};
+  Status s = p.load(root);
   if (!s) return Error{"settings file '" + yaml_path + "': " + s.message()};
   return p;
 }

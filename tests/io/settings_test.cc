@@ -1,6 +1,7 @@
 #include "dymslam/io/orbslam_settings.h"
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,22 @@ using test::TempDir;
 Result<StereoCalibration> fromText(const std::string& yaml) {
   cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   return readOrbSlamSettings(fs.root(), "mem.yaml");
+}
+
+TEST(OrbSlamSettings, ATopLevelThatIsNoMapIsAnErrorNotACrash) {
+  // (a list, a scalar or an empty document aborted in cv::FileNode::operator[])
+  for (const char* text : {"%YAML:1.0\n- 1\n- 2\n", "%YAML:1.0\n"}) {
+    Result<StereoCalibration> c = Error{"not run"};
+    ASSERT_NO_THROW(c = fromText(text)) << text;
+    EXPECT_FALSE(c.ok()) << text;
+    EXPECT_TRUE(contains(c.message(), "mem.yaml")) << c.message();
+  }
+  TempDir dir;
+  const std::string p = dir.path() + "/list.yaml";
+  { std::ofstream(p) << "%YAML:1.0\n- 1\n- 2\n"; }
+  Result<StereoCalibration> c = Error{"not run"};
+  ASSERT_NO_THROW(c = loadOrbSlamSettings(p));
+  EXPECT_FALSE(c.ok());
 }
 
 TEST(OrbSlamSettings, EveryShippedYamlLoads) {

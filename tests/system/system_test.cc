@@ -211,6 +211,23 @@ TEST(SystemParamsTest, BadYamlValuesAreAllReported) {
   EXPECT_TRUE(loadSystemParams("").ok());
 }
 
+TEST(SystemParamsTest, YamlWithoutAMapOfSettingsIsAnErrorNotACrash) {
+  // (these aborted in cv::FileNode::keys / operator[] on a node that is not a map)
+  const std::string path = tmp("nomap.yaml");
+  for (const char* text : {"%YAML:1.0\n", "%YAML:1.0\n- 1\n- 2\n", "%YAML:1.0\n--- 3\n", "# only a comment\n", "---\n"}) {
+    ASSERT_TRUE(writeFileAtomic(path, text));
+    Result<SystemParams> p = Error{"not run"};
+    ASSERT_NO_THROW(p = loadSystemParams(path)) << text;
+    EXPECT_FALSE(p.ok()) << text;
+    EXPECT_FALSE(p.message().empty()) << text;
+  }
+  cv::FileStorage fs("%YAML:1.0\n- 1\n- 2\n", cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  SystemParams sp;
+  Status st = Status::Ok();
+  ASSERT_NO_THROW(st = sp.load(fs.root()));
+  EXPECT_FALSE(st.ok());
+}
+
 // A key in a module's section that no module reads (misspelt) is an error; keys of other
 // sections (the camera's, for the calibration reader) are not the modules' business.
 TEST(SystemParamsTest, MisspeltKeysAreReported) {
