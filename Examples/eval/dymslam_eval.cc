@@ -1,6 +1,8 @@
 // dymslam_eval GROUND_TRUTH_DIR RUN_OUTPUT_DIR [--json FILE] [--plot FILE.png]
 // Scores a DymSLAM run output directory against ground truth.
 #include <CLI/CLI.hpp>
+
+#include "../common/cli_args.h"
 #include <cstdio>
 #include <iostream>
 
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
   app.add_option("--model-radius", opt.model_radius_m, "object models: completeness/accuracy distance [m]")
       ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "do not print the table");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = dymslam::cli::parse(app, argc, argv); rc >= 0) return rc;
 
   dymslam::Result<dymslam::EvalReport> report = dymslam::evaluateRun(gt_dir, run_dir, opt);
   if (!report) {

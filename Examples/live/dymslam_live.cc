@@ -7,6 +7,8 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+
+#include "../common/cli_args.h"
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 
@@ -94,14 +96,14 @@ int main(int argc, char** argv) {
                  "calib.txt; replay it with dymslam_offline)");
   app.add_option("--record-format", record_format, "Recorded image format")->check(CLI::IsMember({"png", "jpg"}))
       ->capture_default_str();
-  app.add_option("--frames", max_frames, "Stop after N frames of the camera's stream (delivered + skipped by the driver)")->check(CLI::PositiveNumber);
-  app.add_option("--duration", duration, "Stop after S seconds")->check(CLI::PositiveNumber);
+  app.add_option("--frames", max_frames, "Stop after N frames of the camera's stream (delivered + skipped by the driver)")->check(cli::positiveNumber());
+  app.add_option("--duration", duration, "Stop after S seconds")->check(cli::positiveNumber());
   app.add_option("--buffers", buffers, "V4L2 mmap buffers")->check(CLI::Range(2, 32))->capture_default_str();
   app.add_option("--stall-timeout", stall_s, "Fail when no frame arrives for S seconds")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positiveNumber())->capture_default_str();
   app.add_flag("--list", list, "List the V4L2 devices and the formats they offer, then exit");
   app.add_flag("-q,--quiet", quiet, "Only warnings and errors");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
   if (quiet) setLogLevel(LogLevel::kWarn);
   // The capture thread and the pipeline stages own the parallelism; OpenCV's
   // worker threads would only compete with them on a small CPU.

@@ -5,6 +5,8 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+
+#include "../common/cli_args.h"
 #include <opencv2/core/utility.hpp>
 
 #include "dymslam/core/logging.h"
@@ -32,12 +34,12 @@ int main(int argc, char** argv) {
                  "Settings YAML (ORB-SLAM style camera + module parameters); for KITTI, calib.txt "
                  "alone is enough");
   app.add_flag("--sequential", sequential, "Run all stages in one thread (deterministic)");
-  app.add_option("--max-frames", max_frames, "Process at most N frames")->check(CLI::PositiveNumber);
+  app.add_option("--max-frames", max_frames, "Process at most N frames")->check(cli::positiveNumber());
   app.add_flag("--gray", gray, "Use the gray images (image_0/image_1) even if colour ones exist");
   app.add_option("--on-bad-image", on_bad, "What to do with an unreadable image: skip (warn) or stop")
       ->check(CLI::IsMember({"skip", "stop"}));
   app.add_flag("-q,--quiet", quiet, "Only warnings and errors");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
   if (quiet) setLogLevel(LogLevel::kWarn);
   // The pipeline runs one thread per stage; OpenCV's own worker threads would
   // only compete with them on a small CPU.

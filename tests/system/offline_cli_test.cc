@@ -49,6 +49,19 @@ TEST(OfflineCliTest, HelpNamesTheOptions) {
     EXPECT_NE(p.out.find(opt), std::string::npos) << opt;
 }
 
+TEST(OfflineCliTest, BadArgumentsExit2WithAShortMessage) {
+  // (CLI11's own exit codes were 104-114, and --max-frames abc printed a 310-digit bound)
+  for (const std::string args : {"--bogus", "--sequence", "--sequence x --output y --max-frames abc",
+                                 "--sequence x --output y --max-frames -1", "--sequence x --output y --max-frames 2.5",
+                                 "--sequence x --output y --on-bad-image maybe", "--output y"}) {
+    const Proc p = run(args);
+    EXPECT_EQ(p.code, 2) << args << ": " << p.out;
+    EXPECT_FALSE(p.out.empty()) << args;
+    EXPECT_LT(p.out.size(), 300u) << args << ": " << p.out;
+  }
+  EXPECT_NE(run("--sequence x --output y --max-frames abc").out.find("'abc'"), std::string::npos);
+}
+
 TEST(OfflineCliTest, MissingSequenceIsAClearError) {
   const Proc p = run("--sequence /nonexistent/seq --output " + tmp("missing"));
   EXPECT_EQ(p.code, 2);
