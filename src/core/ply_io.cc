@@ -68,9 +68,13 @@ Result<ColoredCloud> readPly(const std::string& path) {
       ss >> f;
       binary = f == "binary_little_endian";
     } else if (w == "element") {
-      std::string e;
-      ss >> e >> n;
+      std::string e, count;
+      ss >> e >> count;
       have_vertex = e == "vertex";
+      // the count as written: digits only (a negative one must not wrap to a huge size_t)
+      if (count.empty() || count.size() > 18 || count.find_first_not_of("0123456789") != std::string::npos)
+        return Error{"PLY " + path + ": bad element count '" + count + "'"};
+      n = static_cast<std::size_t>(std::stoll(count));
     } else if (w == "property") {
       std::string type, name;
       ss >> type >> name;
@@ -80,6 +84,14 @@ Result<ColoredCloud> readPly(const std::string& path) {
   const std::vector<std::string> want = {"float x", "float y", "float z", "uchar red", "uchar green", "uchar blue"};
   if (!binary || !have_vertex || props != want)
     return Error{"PLY " + path + ": expected binary_little_endian vertices with x y z float, red green blue uchar"};
+  // no allocation beyond what the file holds (the header's count is not trusted)
+  const std::streampos here = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff left = in.tellg() - here;
+  in.seekg(here);
+  if (here < 0 || left < 0 || n > static_cast<std::size_t>(left) / kRecord)
+    return Error{"PLY " + path + ": truncated (" + std::to_string(n) + " vertices announced, " +
+                 std::to_string(left < 0 ? 0 : left / static_cast<std::streamoff>(kRecord)) + " in the file)"};
   std::string data(n * kRecord, '\0');
   if (n && !in.read(&data[0], static_cast<std::streamsize>(data.size())))
     return Error{"PLY " + path + ": truncated (" + std::to_string(n) + " vertices announced)"};

@@ -265,6 +265,26 @@ TEST(Ply, RoundTrip) {
   std::remove(path.c_str());
 }
 
+TEST(Ply, AHeaderCountBeyondTheFileIsAnErrorNotAnAllocation) {
+  // (4000000000 vertices or -1 made readPly allocate from the header: bad_alloc / length_error)
+  const std::string path = std::string(::testing::TempDir()) + "dense_ply_count_test.ply";
+  const std::string props =
+      "property float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nend_header\n";
+  for (const char* count : {"4000000000", "-1", "18446744073709551615", "2", "abc", ""}) {
+    std::ofstream(path, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex " << count << "\n"
+                                          << props << std::string(15, '\0');  // one vertex
+    Result<ColoredCloud> r = Error{"not run"};
+    ASSERT_NO_THROW(r = readPly(path)) << count;
+    EXPECT_FALSE(r.ok()) << count;
+    EXPECT_NE(r.message().find(path), std::string::npos) << r.message();
+  }
+  std::ofstream(path, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex 1\n" << props
+                                        << std::string(15, '\0');
+  ASSERT_TRUE(readPly(path).ok());
+  std::remove(path.c_str());
+}
+
 TEST(SceneExport, PlacesObjectsAndWritesMasks) {
   ColoredCloud st, obj;
   st.xyz = {{0, 0, 1}};
