@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
     LOG_ERROR << params.message();
     return 2;
   }
+  if (Status apart = RunWriter::checkApart(output, sequence, "sequence directory"); !apart) {
+    LOG_ERROR << apart.message();
+    return 2;
+  }
   int earlier_outputs = 0;
   auto writer = RunWriter::create(output, &earlier_outputs);
   if (!writer) {

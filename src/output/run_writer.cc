@@ -78,7 +78,31 @@ Status clearEarlierOutputs(const std::string& dir, int* removed) {
 
 }  // namespace
 
+Status RunWriter::checkApart(const std::string& dir, const std::string& other, const std::string& what) {
+  namespace fs = std::filesystem;
+  if (dir.empty() || other.empty()) return Status::Ok();
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(dir, ec), ec), b = fs::weakly_canonical(fs::absolute(other, ec), ec);
+  if (ec) return Status::Ok();  // (an unresolvable path fails where it is opened)
+  const auto within = [](const fs::path& inner, const fs::path& outer) {
+    auto i = inner.begin(), o = outer.begin();
+    for (; o != outer.end(); ++o, ++i) {
+      if (o->empty()) continue;  // a trailing separator
+      if (i == inner.end() || *i != *o) return false;
+    }
+    return true;
+  };
+  if (within(a, b))
+    return Error{"the output directory '" + dir + "' is " + (within(b, a) ? "" : "inside ") + "the " + what + " '" + other +
+                 "': choose another (earlier outputs there are removed)"};
+  if (within(b, a))
+    return Error{"the output directory '" + dir + "' holds the " + what + " '" + other +
+                 "': choose another (earlier outputs there are removed)"};
+  return Status::Ok();
+}
+
 Result<std::unique_ptr<RunWriter>> RunWriter::create(const std::string& dir, int* earlier_removed) {
+  if (dir.empty()) return Error{"the output directory is an empty path"};
   Status s = makeDirs(dir);
   if (!s) return Error{s.message()};
   int removed = 0;

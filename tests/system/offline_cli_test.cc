@@ -62,6 +62,31 @@ TEST(OfflineCliTest, BadArgumentsExit2WithAShortMessage) {
   EXPECT_NE(run("--sequence x --output y --max-frames abc").out.find("'abc'"), std::string::npos);
 }
 
+TEST(OfflineCliTest, AnOutputThatIsOrHoldsTheSequenceOrIsEmptyIsRefused) {
+  // (--output "" cleared files of the working directory and wrote into /; --output equal to the
+  // sequence removed a dev sequence's ground-truth masks/)
+  namespace fs = std::filesystem;
+  const fs::path seq = tmp("seq_copy/corridor");
+  fs::remove_all(seq.parent_path());
+  fs::create_directories(seq.parent_path());
+  fs::copy(kSeq, seq, fs::copy_options::recursive);
+  fs::create_directories(seq / "masks");
+  { std::ofstream(seq / "masks" / "000000.png") << "ground truth"; }
+  for (const fs::path& out : {seq, seq / "out", seq.parent_path(), fs::path(seq.string() + "/")}) {
+    const Proc p = run("--sequence " + seq.string() + " --output " + out.string() + " --max-frames 2");
+    EXPECT_EQ(p.code, 2) << out << ": " << p.out;
+    EXPECT_NE(p.out.find("choose another"), std::string::npos) << p.out;
+    EXPECT_TRUE(fs::exists(seq / "masks" / "000000.png")) << out;
+    EXPECT_FALSE(fs::exists(seq / "camera_tum.txt")) << out;
+  }
+  const Proc e = run("--sequence " + seq.string() + " --output '' --max-frames 2");
+  EXPECT_EQ(e.code, 2) << e.out;
+  EXPECT_NE(e.out.find("empty"), std::string::npos) << e.out;
+  // a sibling directory is fine
+  EXPECT_EQ(run("--sequence " + seq.string() + " --output " + (seq.parent_path() / "corridor_out").string() + " --max-frames 2 -q").code, 0);
+  fs::remove_all(seq.parent_path());
+}
+
 TEST(OfflineCliTest, MissingSequenceIsAClearError) {
   const Proc p = run("--sequence /nonexistent/seq --output " + tmp("missing"));
   EXPECT_EQ(p.code, 2);

@@ -65,7 +65,12 @@ class RunWriter {
   // earlier run there (masks/NNNNNN.png, scene/NNNNNN.ply, objects/<id>/ (trajectory, velocity,
   // prediction, model), static_map.ply, the JSON reports) are removed first, so none is taken
   // for this run's; their count goes to `earlier_removed`. Other files are left alone.
+  // An empty `dir` is an error (it would resolve to the working directory).
   static Result<std::unique_ptr<RunWriter>> create(const std::string& dir, int* earlier_removed = nullptr);
+  // Error if the output directory `dir` is the directory `other` (the input sequence, a
+  // recording), lies inside it or holds it: clearing earlier outputs there would remove the
+  // sequence's own files (masks/ of a dev sequence). `what` names `other` in the message.
+  static Status checkApart(const std::string& dir, const std::string& other, const std::string& what);
 
   // Camera pose of one input frame (T_world_camera). `estimated` is false for a
   // frame without an estimate (it then gets only its camera_kitti.txt line, the
