@@ -73,4 +73,32 @@ std::string joinMessages(const std::string& head, const std::vector<std::string>
   return out;
 }
 
+std::vector<std::string> outOfRangeIntegers(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    const std::size_t colon = line.find(':');
+    if (colon == std::string::npos || line.find('#') < colon) continue;
+    std::size_t k0 = line.find_first_not_of(" \t");
+    const std::string key = line.substr(k0, line.find_last_not_of(" \t", colon - 1) + 1 - k0);
+    std::size_t v0 = line.find_first_not_of(" \t", colon + 1);
+    if (v0 == std::string::npos) continue;
+    std::size_t v1 = line.find_first_of(" \t#\r", v0);
+    const std::string value = line.substr(v0, (v1 == std::string::npos ? line.size() : v1) - v0);
+    std::size_t d0 = value[0] == '-' || value[0] == '+' ? 1 : 0;
+    if (d0 >= value.size() || value.find_first_not_of("0123456789", d0) != std::string::npos) continue;  // not an integer
+    const std::size_t nz = value.find_first_not_of('0', d0);
+    const std::string digits = nz == std::string::npos ? "0" : value.substr(nz);
+    // |v| <= 2147483647 (2147483648 for a negative value)
+    const std::string limit = value[0] == '-' ? "2147483648" : "2147483647";
+    if (digits.size() > limit.size() || (digits.size() == limit.size() && digits > limit))
+      out.push_back(key + ": " + value + " is out of range (32-bit integer)");
+  }
+  return out;
+}
+
 }  // namespace dymslam

@@ -1,5 +1,10 @@
 #include "dymslam/io/orbslam_settings.h"
 
+#include <fstream>
+#include <iterator>
+
+#include "dymslam/core/param_reader.h"
+
 #include <cmath>
 #include <optional>
 #include <sstream>
@@ -230,6 +235,12 @@ Result<StereoCalibration> readOrbSlamSettings(const cv::FileNode& root, const st
 
 Result<StereoCalibration> loadOrbSlamSettings(const std::string& path) {
   if (!io_detail::isRegularFile(path)) return Error{path + ": settings file does not exist"};
+  {
+    std::ifstream in(path, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<std::string> bad = outOfRangeIntegers(text);
+    if (!bad.empty()) return Error{path + ": " + joinMessages("", bad)};
+  }
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -110,6 +112,12 @@ Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(yaml_path, ec))
     return Error{"settings file '" + yaml_path + "' does not exist"};
+  {
+    std::ifstream in(yaml_path, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<std::string> bad = outOfRangeIntegers(text);
+    if (!bad.empty()) return Error{"settings file '" + yaml_path + "': " + joinMessages("", bad)};
+  }
   cv::FileStorage fs;
   try {
     if (!fs.open(yaml_path, cv::FileStorage::READ))
