@@ -145,5 +145,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (failed_input) return 1;
-  return summary.interrupted ? 130 : 0;
+  if (summary.interrupted) return 130;
+  if (n > 0 && summary.frames_processed == 0) {
+    LOG_ERROR << "no frame was processed (all " << summary.frames_skipped << " skipped: see the warnings above)";
+    return 1;
+  }
+  return 0;
 }

@@ -1,4 +1,5 @@
 // KITTI odometry layout: image_2/3 (colour) or image_0/1 (gray), calib.txt, times.txt.
+#include <algorithm>
 #include <cmath>
 
 #include "dymslam/core/atomic_file.h"
@@ -74,10 +75,30 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
     for (size_t i = 0; i < lfiles.size(); ++i) times.push_back(static_cast<double>(i) / 10.0);
   }
 
-  // The image size comes from the first left image (calib.txt does not carry one).
-  auto first = readImage(joinPath(ldir, lfiles[0]), gray);
-  if (!first) return first.error();
-  const cv::Size size = first->size();
+  // The image size (calib.txt does not carry one): the one most of a few images have (the
+  // first two pairs, the middle and the last left image), so that one odd or unreadable image
+  // does not set it for the whole run (every other frame would be skipped as the wrong size).
+  cv::Size size;
+  {
+    std::vector<std::string> probe = {joinPath(ldir, lfiles[0]), joinPath(rdir, rfiles[0])};
+    for (std::size_t i : {std::size_t{1}, lfiles.size() / 2, lfiles.size() - 1})
+      if (i < lfiles.size() && i > 0) probe.push_back(joinPath(ldir, lfiles[i]));
+    if (lfiles.size() > 1) probe.push_back(joinPath(rdir, rfiles[1]));
+    std::vector<std::pair<cv::Size, int>> votes;
+    std::string first_error;
+    for (const std::string& p : probe) {
+      auto im = readImage(p, gray);
+      if (!im) {
+        if (first_error.empty()) first_error = im.message();
+        continue;
+      }
+      auto it = std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == im->size(); });
+      if (it == votes.end()) votes.push_back({im->size(), 1});
+      else ++it->second;
+    }
+    if (votes.empty()) return Error{first_error};
+    size = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  }
 
   StereoCalibration calib;
   // A settings file with only module parameters (no camera) leaves calib.txt in charge.

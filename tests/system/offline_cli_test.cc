@@ -15,6 +15,8 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace {
 
@@ -84,6 +86,26 @@ TEST(OfflineCliTest, AnOutputThatIsOrHoldsTheSequenceOrIsEmptyIsRefused) {
   EXPECT_NE(e.out.find("empty"), std::string::npos) << e.out;
   // a sibling directory is fine
   EXPECT_EQ(run("--sequence " + seq.string() + " --output " + (seq.parent_path() / "corridor_out").string() + " --max-frames 2 -q").code, 0);
+  fs::remove_all(seq.parent_path());
+}
+
+TEST(OfflineCliTest, AnOddFirstImageDoesNotSetTheSizeAndNoFrameProcessedIsAFailure) {
+  // (a first left image of another size made every later frame "skipped", with exit 0)
+  namespace fs = std::filesystem;
+  const fs::path seq = tmp("odd_first/corridor");
+  fs::remove_all(seq.parent_path());
+  fs::create_directories(seq.parent_path());
+  fs::copy(kSeq, seq, fs::copy_options::recursive);
+  const cv::Mat small(200, 320, CV_8UC3, cv::Scalar(90, 120, 150));
+  ASSERT_TRUE(cv::imwrite((seq / "image_2" / "000000.jpg").string(), small));
+  const Proc p = run("--sequence " + seq.string() + " --output " + tmp("odd_first_out") + " --max-frames 6 -q");
+  EXPECT_EQ(p.code, 0) << p.out;
+  EXPECT_NE(p.out.find("5 frames in"), std::string::npos) << p.out;  // the odd one skipped, the rest processed
+  // every right image unreadable: nothing processed, exit 1 with a message
+  for (const auto& e : fs::directory_iterator(seq / "image_3")) std::ofstream(e.path()) << "not an image";
+  const Proc q = run("--sequence " + seq.string() + " --output " + tmp("odd_first_out2") + " --max-frames 4 -q");
+  EXPECT_EQ(q.code, 1) << q.out;
+  EXPECT_NE(q.out.find("no frame was processed"), std::string::npos) << q.out;
   fs::remove_all(seq.parent_path());
 }
 
