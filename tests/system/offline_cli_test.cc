@@ -175,6 +175,34 @@ int countLines(const std::string& path) {
   return n;
 }
 
+TEST(OfflineCliTest, ASecondCtrlCWhileSavingKeepsTheReports) {
+  // (SA_RESETHAND made the second signal kill the process while it saved: summary.json,
+  // timing.json and static_map.ply were lost)
+  const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
+  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  for (const int gap_ms : {10, 50, 100}) {
+    const std::string out = tmp("sigint2_" + std::to_string(gap_ms));
+    std::filesystem::remove_all(out);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      std::freopen("/dev/null", "w", stderr);
+      execl(kBin.c_str(), kBin.c_str(), "--sequence", seq.c_str(), "--output", out.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    for (int i = 0; i < 600 && countLines(out + "/camera_tum.txt") < 5; ++i) usleep(10000);
+    kill(pid, SIGTERM);
+    usleep(gap_ms * 1000);
+    kill(pid, SIGINT);
+    int st = 0;
+    ASSERT_EQ(waitpid(pid, &st, 0), pid);
+    ASSERT_TRUE(WIFEXITED(st)) << gap_ms << " ms: killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    EXPECT_EQ(WEXITSTATUS(st), 130) << gap_ms;
+    EXPECT_TRUE(std::filesystem::exists(out + "/summary.json")) << gap_ms;
+    EXPECT_TRUE(std::filesystem::exists(out + "/timing.json")) << gap_ms;
+  }
+}
+
 TEST(OfflineCliTest, CtrlCEndsCleanlyWithOutputsSaved) {
   const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
   if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;

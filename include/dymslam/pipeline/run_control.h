@@ -4,9 +4,9 @@
 //   while (... && !stopRequested()) feed(frame);   // the source loop
 //
 // * installStopSignalHandlers(): SIGINT/SIGTERM set a process-wide atomic flag
-//   (the handler does nothing else, so it is async-signal-safe). The handler is
-//   installed with SA_RESETHAND: a second Ctrl-C gets the default action and
-//   kills a run that does not stop in time.
+//   (the handler does nothing else, so it is async-signal-safe). A second signal
+//   does not kill the run while it saves what it computed (the reports would be
+//   lost); a third gets the default action and kills a run that does not end.
 // * stopRequested() / requestStop() / clearStopRequest(): that global flag
 //   (requestStop() lets code other than a signal trigger the same path;
 //   clearStopRequest() is for tests). stopSignal() is the signal that set it (0
