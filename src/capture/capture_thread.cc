@@ -32,7 +32,17 @@ Status CaptureThread::start() {
   }
   Status st = camera_->start();
   if (!st) return st;
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    // An exception (cv::Exception from the conversion or the rectification) must not escape
+    // the thread (std::terminate in the middle of a live run): it ends the capture as an error.
+    try {
+      run();
+    } catch (const std::exception& e) {
+      finish(Status(Error{std::string("capture: ") + e.what()}), std::string("exception: ") + e.what());
+    } catch (...) {
+      finish(Status(Error{"capture: unknown exception"}), "exception");
+    }
+  });
   return Status::Ok();
 }
 

@@ -143,7 +143,15 @@ struct System::Impl {
       dopts.save_every_keyframes = params.save_maps_every_keyframes;
       dopts.scene_every_frames = params.scene_every_frames;
       dopts.keyframe_gap = params.dense_keyframe_gap;
-      if (writer) dense_stage = std::make_unique<DenseStage>(rig, params.dense_params, dopts, profiler);
+      if (writer) {
+        // (its constructor makes the output folders: a failure there is start()'s error, not an
+        // exception out of System's constructor)
+        try {
+          dense_stage = std::make_unique<DenseStage>(rig, params.dense_params, dopts, profiler);
+        } catch (const std::exception& e) {
+          init_error = Error{std::string("dense stage: ") + e.what()};
+        }
+      }
       dense = std::make_unique<PipelineModule<FrameMsg, int>>(
           "dense", [this, nice = options.sequential ? 0 : params.dense_nice, niced = false](FrameMsg&& m) mutable -> std::optional<int> {
             if (!niced) {  // background work: lower this thread's priority once (threaded runs only)
@@ -353,6 +361,7 @@ struct System::Impl {
   std::set<int> object_ids;    // output thread
   std::map<std::uint64_t, double> recent_times;  // output thread: frame index -> timestamp (recent)
   bool started = false, finished = false, was_lost = false, maps_saved = false;
+  Status init_error = Status::Ok();  // a stage that could not be set up (start() reports it)
   std::atomic<std::uint64_t> written{0}, processed{0}, frames_lost{0}, losses{0}, keyframes_mapped{0}, n_objects{0}, maps{1},
       object_keyframes_mapped{0};
 };
@@ -365,6 +374,7 @@ System::~System() { stop(); }
 
 Status System::start() {
   if (impl_->started) return Error{"System::start called twice"};
+  if (!impl_->init_error) return impl_->init_error;
   impl_->started = true;
   if (impl_->options.sequential) return Status::Ok();
   return startAll(impl_->modules);

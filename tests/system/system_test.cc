@@ -262,6 +262,26 @@ TEST(SystemParamsTest, MisspeltKeysAreReported) {
 namespace dymslam {
 namespace {
 
+TEST(SystemTest, ADenseStageThatCannotBeSetUpIsAStartErrorNotAnException) {
+  // (DenseStage's constructor threw through System's constructor when it could not make the
+  // output folders: here a file is where masks/ must go)
+  auto seq = openSequence(kSeq);
+  ASSERT_TRUE(seq.ok());
+  const std::string out = tmp("nomasks");
+  std::filesystem::remove_all(out);
+  auto writer = RunWriter::create(out);
+  ASSERT_TRUE(writer.ok());
+  { std::ofstream(out + "/masks") << "a file, not a folder"; }
+  SystemParams params;
+  SystemOptions opts;
+  opts.sequential = true;
+  std::unique_ptr<System> system;
+  ASSERT_NO_THROW(system = std::make_unique<System>((*seq)->rig(), params, opts, writer->get(), nullptr));
+  const Status st = system->start();
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("dense"), std::string::npos) << st.message();
+}
+
 TEST(SystemTest, LongLossStartsANewMapInTheAtlas) {
   auto seq = openSequence(kSeq);
   ASSERT_TRUE(seq.ok());
