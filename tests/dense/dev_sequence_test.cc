@@ -1,6 +1,8 @@
 // Measurement on dev_corridor with ground-truth labels (skipped when the data is absent).
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 #include <sys/stat.h>
 
 #include "dev_measure.h"
@@ -11,7 +13,7 @@ namespace {
 TEST(DevCorridor, StaticMapAndMasksWithGroundTruthLabels) {
   const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
   struct stat st;
-  if (stat((dir + "/poses.txt").c_str(), &st) != 0) GTEST_SKIP() << "no " << dir;
+  DYMSLAM_SKIP_WITHOUT_DATA(stat((dir + "/poses.txt").c_str(), &st) != 0, "no " << dir);
   test::DevMeasurement m;
   std::string err;
   ASSERT_TRUE(test::measureDevSequence(dir, DenseParams(), test::DevOptions(), &m, &err)) << err;

@@ -3,6 +3,8 @@
 // accuracy ≈ 1), and PLY read failures reported by the program.
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -61,7 +63,7 @@ ColoredCloud cloudOf(const std::vector<Eigen::Vector3d>& pts) {
 class EvalDenseProgram : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kGt + "/depth/000000.png")) GTEST_SKIP() << "no " << kGt;
+    DYMSLAM_SKIP_WITHOUT_DATA(!fs::exists(kGt + "/depth/000000.png"), "no " << kGt);
     ASSERT_TRUE(fs::exists(kProgram)) << kProgram;
     Result<SequenceGroundTruth> gt = loadSequenceGroundTruth(kGt);
     ASSERT_TRUE(gt.ok()) << gt.message();

@@ -2,6 +2,8 @@
 // itself and against perturbed copies with known errors.
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,7 +39,7 @@ struct Perturbation {
 class EvalProgram : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kGt + "/poses.txt")) GTEST_SKIP() << "no " << kGt;
+    DYMSLAM_SKIP_WITHOUT_DATA(!fs::exists(kGt + "/poses.txt"), "no " << kGt);
     ASSERT_TRUE(fs::exists(kProgram)) << kProgram;
     Result<SequenceGroundTruth> gt = loadSequenceGroundTruth(kGt);
     ASSERT_TRUE(gt.ok()) << gt.message();

@@ -3,6 +3,8 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+
+#include "common/shared_data.h"
 #include <opencv2/imgcodecs.hpp>
 
 #include "io_test_util.h"
@@ -16,7 +18,7 @@ using test::TempDir;
 const std::string kCorridor = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
 
 TEST(Sequence, DevCorridor) {
-  if (!std::filesystem::exists(kCorridor)) GTEST_SKIP() << "no " << kCorridor;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(kCorridor), "no " << kCorridor);
   auto seq = openSequence(kCorridor, {});
   ASSERT_TRUE(seq.ok()) << seq.message();
   const StereoSequence& s = **seq;
@@ -63,7 +65,7 @@ TEST(Sequence, DevCorridor) {
 
 TEST(Sequence, DevTurntable) {
   const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/dev_turntable";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(dir), "no " << dir);
   auto seq = openSequence(dir, {});
   ASSERT_TRUE(seq.ok()) << seq.message();
   EXPECT_EQ((*seq)->size(), 90u);
@@ -76,7 +78,7 @@ TEST(Sequence, DevTurntable) {
 // KITTI 2015 scene-flow folder: calib_cam_to_cam.txt with P_rect_02/P_rect_03.
 TEST(Sequence, Kitti2015CamToCam) {
   const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/real/kitti2015_000010";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(dir), "no " << dir);
   auto seq = openSequence(dir, {});
   ASSERT_TRUE(seq.ok()) << seq.message();
   EXPECT_EQ((*seq)->size(), 2u);

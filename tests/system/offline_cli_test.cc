@@ -1,6 +1,8 @@
 // The dymslam_offline program: arguments, error messages, exit codes, outputs.
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 #include "common/temp_dir.h"
 
 #include <array>
@@ -179,7 +181,7 @@ TEST(OfflineCliTest, ASecondCtrlCWhileSavingKeepsTheReports) {
   // (SA_RESETHAND made the second signal kill the process while it saved: summary.json,
   // timing.json and static_map.ply were lost)
   const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
-  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(seq), "needs " << seq);
   for (const int gap_ms : {10, 50, 100}) {
     const std::string out = tmp("sigint2_" + std::to_string(gap_ms));
     std::filesystem::remove_all(out);
@@ -205,7 +207,7 @@ TEST(OfflineCliTest, ASecondCtrlCWhileSavingKeepsTheReports) {
 
 TEST(OfflineCliTest, CtrlCEndsCleanlyWithOutputsSaved) {
   const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
-  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(seq), "needs " << seq);
   const std::string out = tmp("sigint");
   std::filesystem::remove_all(out);
   const pid_t pid = fork();
@@ -252,7 +254,7 @@ struct ObjectBounds {
 void expectAccuracy(const std::string& name, double max_ate_m, double max_rot_deg,
                     const std::vector<ObjectBounds>& objects = {}) {
   const std::string seq = std::string(DYMSLAM_SHARED_DATA) + "/" + name;
-  if (!std::filesystem::exists(seq)) GTEST_SKIP() << "needs " << seq;
+  DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(seq), "needs " << seq);
   const std::string out = tmp("e2e_" + name);
   std::filesystem::remove_all(out);
   const Proc p = run("--sequence " + seq + " --output " + out + " --sequential -q");

@@ -6,6 +6,8 @@
 #include <set>
 
 #include <gtest/gtest.h>
+
+#include "common/shared_data.h"
 #include <opencv2/imgcodecs.hpp>
 
 #include "sequence_util.h"
@@ -96,7 +98,7 @@ TEST(Tracker, BlankImagesAreLostWithoutCrash) {
 }
 
 TEST(Tracker, RecoversAfterBlankFrames) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const std::string dir = kData + "/dev_corridor";
   Tracker tracker(test::devRig(), TrackerParams());
   std::vector<TrackingState> states;
@@ -117,7 +119,7 @@ TEST(Tracker, RecoversAfterBlankFrames) {
 }
 
 TEST(Tracker, CorridorFirst60Frames) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const RunResult r = runSequence("dev_corridor", 60);
   const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
   std::printf("corridor[0,60): ATE %.2f cm rot %.3f deg rpe_rot %.4f deg\n", e.ate_rmse_m * 100,
@@ -128,7 +130,7 @@ TEST(Tracker, CorridorFirst60Frames) {
 }
 
 TEST(Tracker, TurntableNotDraggedByMovingObjects) {
-  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_turntable"), "no dev_turntable");
   const RunResult r = runSequence("dev_turntable", 90);
   const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
   std::printf("turntable: ATE %.2f cm (unaligned %.2f cm) rot %.3f deg\n", e.ate_rmse_m * 100,
@@ -141,7 +143,7 @@ TEST(Tracker, TurntableNotDraggedByMovingObjects) {
 TEST(Tracker, TurntableWithPartOfTheBackgroundRemoved) {
   // The moving objects carry a larger share of the features: the pose must still follow
   // the static scene.
-  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_turntable"), "no dev_turntable");
   const RunResult r = runSequence("dev_turntable", 90, TrackerParams(), 0.0);
   const test::TrajectoryErrors e = test::scoreTrajectory(r.est, r.gt);
   std::printf("turntable stress: ATE %.2f cm (unaligned %.2f cm) rot %.3f deg\n", e.ate_rmse_m * 100,
@@ -151,7 +153,7 @@ TEST(Tracker, TurntableWithPartOfTheBackgroundRemoved) {
 }
 
 TEST(Tracker, ObjectsLabelledInTheFrameBeforeGetDenserFeatures) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const std::string dir = kData + "/dev_corridor";
   auto frame = [&](int i) { return test::loadStereoFrame(dir, i); };
   const cv::Rect region(250, 120, 120, 100);
@@ -186,7 +188,7 @@ TEST(Tracker, ObjectsLabelledInTheFrameBeforeGetDenserFeatures) {
 }
 
 TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const RunResult a = runSequence("dev_corridor", 15), b = runSequence("dev_corridor", 15);
   for (std::size_t i = 0; i < a.est.size(); ++i) EXPECT_EQ(a.est[i].matrix(), b.est[i].matrix()) << i;
 
@@ -223,7 +225,7 @@ TEST(Tracker, DeterministicAndLabelsExcludeTracks) {
 // object for 40 frames, the tracker holds only labels of the tracks of its last frame (a long
 // live run would otherwise keep every labelled track ever seen).
 TEST(Tracker, LabelsOfEndedTracksAreLetGo) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const std::string dir = kData + "/dev_corridor";
   Tracker tracker(test::devRig(), TrackerParams());
   std::set<long> ever;
@@ -249,7 +251,7 @@ TEST(Tracker, LabelsOfEndedTracksAreLetGo) {
 // tracks on the background are the same points: where the ground-truth poses take their
 // last 3D point is where the feature is.
 TEST(Tracker, RecoveredTracksContinueTheSamePoints) {
-  if (!haveData("dev_turntable")) GTEST_SKIP() << "no dev_turntable";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_turntable"), "no dev_turntable");
   const std::string dir = kData + "/dev_turntable";
   std::vector<SE3> gt;
   test::loadPoses(dir + "/poses.txt", &gt);
@@ -310,7 +312,7 @@ TEST(Tracker, RecoveredTracksContinueTheSamePoints) {
 namespace dymslam {
 
 TEST(Tracker, StartsANewMapAfterALongLossAndKeepsTheWorldFrame) {
-  if (!haveData("dev_corridor")) GTEST_SKIP() << "no dev_corridor";
+  DYMSLAM_SKIP_WITHOUT_DATA(!haveData("dev_corridor"), "no dev_corridor");
   const std::string dir = kData + "/dev_corridor";
   TrackerParams params;
   params.new_map_after_lost = 3;

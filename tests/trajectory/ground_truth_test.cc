@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -71,7 +73,7 @@ TEST(SequenceGroundTruth, LoadsDirectory) {
 
 TEST(SequenceGroundTruth, DevCorridorIfPresent) {
   const std::string dir = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
-  if (!fs::exists(dir + "/poses.txt")) GTEST_SKIP() << "no " << dir;
+  DYMSLAM_SKIP_WITHOUT_DATA(!fs::exists(dir + "/poses.txt"), "no " << dir);
   Result<SequenceGroundTruth> gt = loadSequenceGroundTruth(dir);
   ASSERT_TRUE(gt.ok()) << gt.message();
   EXPECT_EQ(gt->camera.size(), 150u);
