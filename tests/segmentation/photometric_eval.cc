@@ -34,6 +34,15 @@ namespace {
 
 double angleDeg(const SE3& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
 
+// The error's turn about the true motion's axis (deg; < 0: the estimate turns less than the
+// truth), 0 where the truth hardly turns.
+double signedTurnDeg(const SE3& est, const SE3& truth) {
+  const Eigen::AngleAxisd t(truth.linear());
+  if (t.angle() < 1e-3) return 0;
+  const Eigen::AngleAxisd e(est.linear() * truth.linear().transpose());
+  return e.angle() * e.axis().dot(t.axis()) * 180.0 / M_PI;
+}
+
 cv::Mat grey(const std::string& dir, const char* cam, int i) {
   return cv::imread(test::framePath(dir, cam, i), cv::IMREAD_GRAYSCALE);
 }
@@ -84,6 +93,7 @@ int main(int argc, char** argv) {
   const StereoRig rig = test::devRig();
   std::printf("frame turn_deg | pipeline: from_truth from_static | gt | disp+mask (disp_rms_px) | gt+box (bg_share)\n");
   std::vector<double> e_pipe, e_gt, e_disp, e_box;
+  std::vector<double> s_pipe, s_gt, s_disp, s_box, s_er, turn;  // signed turn errors, true turns (frames that turn)
   for (int f = std::max(first, gap); f <= last && f < static_cast<int>(cams.size()); ++f) {
     const int p = f - gap;
     const auto of = objs.find(f), op = objs.find(p);
@@ -118,7 +128,25 @@ int main(int argc, char** argv) {
     const cv::Mat cur = motionCheckImage(Lc), prev = motionCheckImage(Lp);
     PhotometricRefineOptions ro;
     ro.max_shift_px = 20;
-    const SE3 r_gt = refineMotionPhotometric(cur, gt_depth, prev, rig, gt_mask, truth, ro);
+    cv::Mat gt_used = gt_depth.clone();
+    if (const char* e = std::getenv("EVAL_GTNOISE")) {  // disparity noise (px, iid per pixel)
+      cv::RNG rng(static_cast<std::uint64_t>(f));
+      for (int y = 0; y < M.rows; ++y)
+        for (int x = 0; x < M.cols; ++x) {
+          float& z = gt_used.at<float>(y, x);
+          if (z > 0) z = static_cast<float>(bf / (bf / z + rng.gaussian(std::atof(e))));
+        }
+    }
+    if (std::getenv("EVAL_GTSMOOTH")) {  // the tracker's 7 x 7 smoothing, in disparity
+      cv::Mat dd(M.size(), CV_32F, cv::Scalar(0));
+      for (int y = 0; y < M.rows; ++y)
+        for (int x = 0; x < M.cols; ++x)
+          if (gt_used.at<float>(y, x) > 0) dd.at<float>(y, x) = static_cast<float>(bf / gt_used.at<float>(y, x));
+      const cv::Mat sm = smooth(dd);
+      for (int y = 0; y < M.rows; ++y)
+        for (int x = 0; x < M.cols; ++x) gt_used.at<float>(y, x) = sm.at<float>(y, x) > 0 ? static_cast<float>(bf / sm.at<float>(y, x)) : 0.f;
+    }
+    const SE3 r_gt = refineMotionPhotometric(cur, gt_used, prev, rig, gt_mask, truth, ro);
     // local disparity in the mask's box (8 px margin), over the true disparities' 10-90 % range +- 1 px
     cv::Rect box = cv::boundingRect(gt_mask);
     box = cv::Rect(box.x - 8, box.y - 8, box.width + 16, box.height + 16) & cv::Rect(0, 0, M.cols, M.rows);
@@ -152,8 +180,36 @@ int main(int argc, char** argv) {
         }
       }
     const SE3 r_disp = refineMotionPhotometric(cur, d_mask, prev, rig, m_mask, truth, ro);
+    // the same, the mask eroded (EVAL_ERODE px) and pixels at disparity steps (EVAL_STEP px between neighbours) dropped
+    cv::Mat m_er = m_mask.clone();
+    if (const char* e = std::getenv("EVAL_ERODE")) {
+      const int k = std::atoi(e);
+      if (k > 0) cv::erode(m_mask, m_er, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * k + 1, 2 * k + 1)));
+    }
+    if (const char* e = std::getenv("EVAL_STEP")) {
+      const double stp = std::atof(e);
+      for (int y = 1; y + 1 < M.rows; ++y)
+        for (int x = 1; x + 1 < M.cols; ++x) {
+          if (!m_er.at<std::uint8_t>(y, x)) continue;
+          const float z = d_mask.at<float>(y, x);
+          const double dv = bf / z;
+          for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            const float zn = d_mask.at<float>(y + dy, x + dx);
+            if (zn > 0 && std::abs(bf / zn - dv) > stp) m_er.at<std::uint8_t>(y, x) = 0;
+          }
+        }
+    }
+    const SE3 r_er = refineMotionPhotometric(cur, d_mask, prev, rig, m_er, truth, ro);
     const SE3 r_box = refineMotionPhotometric(cur, box_depth, prev, rig, m_box, truth, ro);
     const double a_pipe = angleDeg(r_truth.T_prev_cur * truth.inverse());
+    if (angleDeg(truth) > 0.5) {
+      turn.push_back(angleDeg(truth));
+      s_pipe.push_back(signedTurnDeg(r_truth.T_prev_cur, truth));
+      s_gt.push_back(signedTurnDeg(r_gt, truth));
+      s_disp.push_back(signedTurnDeg(r_disp, truth));
+      s_box.push_back(signedTurnDeg(r_box, truth));
+      s_er.push_back(signedTurnDeg(r_er, truth));
+    }
     e_pipe.push_back(a_pipe);
     e_gt.push_back(angleDeg(r_gt * truth.inverse()));
     e_disp.push_back(angleDeg(r_disp * truth.inverse()));
@@ -175,5 +231,14 @@ int main(int argc, char** argv) {
   std::printf("RMS (median) over %zu frames: pipeline %.2f (%.2f) | gt %.2f (%.2f) | disp+mask %.2f (%.2f) | gt+box %.2f (%.2f) deg\n",
               e_pipe.size(), rms(e_pipe), median(e_pipe), rms(e_gt), median(e_gt), rms(e_disp), median(e_disp), rms(e_box),
               median(e_box));
+  // the share of the true turn the estimates miss (frames turning more than 0.5 deg): sum of the
+  // signed errors over the sum of the turns, in percent
+  const auto share = [&](const std::vector<double>& v) {
+    double a = 0, b = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) a += v[i], b += turn[i];
+    return b > 0 ? 100.0 * a / b : 0.0;
+  };
+  std::printf("turn bias over %zu turning frames (%% of the true turn): pipeline %+.1f | gt %+.1f | disp+mask %+.1f | gt+box %+.1f | eroded %+.1f\n",
+              turn.size(), share(s_pipe), share(s_gt), share(s_disp), share(s_box), share(s_er));
   return 0;
 }
