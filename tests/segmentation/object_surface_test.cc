@@ -11,20 +11,12 @@
 
 #include "dymslam/core/lie.h"
 #include "dymslam/segmentation/object_surface.h"
+#include "common/dev_rig.h"
 
 namespace dymslam {
 namespace {
 
-StereoRig devRig() {
-  StereoRig rig;
-  rig.fx = rig.fy = 350;
-  rig.cx = 335.5;
-  rig.cy = 187.5;
-  rig.baseline = 0.12;
-  rig.width = 672;
-  rig.height = 376;
-  return rig;
-}
+using test::devRig;
 
 // The visible faces of a box (half sizes h, object frame centred on it) at T_camera_object:
 // points on a grid of `step` (object frame) with a random offset, depth noise along the ray
@@ -131,13 +123,7 @@ TEST(ObjectSurface, FusedPlaneHasItsNormalFacingTheSamples) {
 TEST(ObjectSurface, RenderedDepthIsTheNearestSurfaceOnItsPlane) {
   // two 40 x 40 cm patches seen from the origin: z = 1 (centred) and z = 1.5 (shifted right by
   // 30 cm, half hidden behind the first), in 2 cm voxels
-  StereoRig rig;
-  rig.fx = rig.fy = 350;
-  rig.cx = 335.5;
-  rig.cy = 187.5;
-  rig.baseline = 0.12;
-  rig.width = 672;
-  rig.height = 376;
+  const StereoRig rig = devRig();
   ObjectSurface s(0.02);
   std::vector<SurfaceSample> samples;
   for (int i = 0; i < 80; ++i)

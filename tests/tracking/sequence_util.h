@@ -34,20 +34,26 @@ inline StereoFrame loadStereoFrame(const std::string& dir, int i) {
   return f;
 }
 
+// The next 12 numbers of `ss` as a 3x4 [R | t] (R made a rotation); false when they are not there.
+inline bool readPose34(std::istringstream& ss, SE3* T) {
+  Eigen::Matrix<double, 3, 4> m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) ss >> m(r, c);
+  if (!ss) return false;
+  *T = SE3::Identity();
+  T->linear() = nearestRotation(m.leftCols<3>());
+  T->translation() = m.col(3);
+  return true;
+}
+
 inline bool loadPoses(const std::string& path, std::vector<SE3>* poses) {
   std::ifstream in(path);
   if (!in) return false;
   std::string line;
   while (std::getline(in, line)) {
     std::istringstream ss(line);
-    Eigen::Matrix<double, 3, 4> m;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) ss >> m(r, c);
-    if (!ss) continue;
-    SE3 T = SE3::Identity();
-    T.linear() = nearestRotation(m.leftCols<3>());
-    T.translation() = m.col(3);
-    poses->push_back(T);
+    SE3 T;
+    if (readPose34(ss, &T)) poses->push_back(T);
   }
   return true;
 }
@@ -62,15 +68,9 @@ inline std::map<int, std::map<int, SE3>> loadObjectPoses(const std::string& path
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ss(line);
     int f, id;
-    Eigen::Matrix<double, 3, 4> m;
     ss >> f >> id;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) ss >> m(r, c);
-    if (!ss) continue;
-    SE3 T = SE3::Identity();
-    T.linear() = nearestRotation(m.leftCols<3>());
-    T.translation() = m.col(3);
-    out[f][id] = T;
+    SE3 T;
+    if (readPose34(ss, &T)) out[f][id] = T;
   }
   return out;
 }
