@@ -63,4 +63,14 @@ Result<std::string> readFile(const std::string& path) {
   return ss.str();
 }
 
+std::string notAFileReason(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return "does not exist";
+  if (fs::is_directory(st)) return "is a directory, not a file";
+  if (!fs::is_regular_file(st)) return "is not a regular file";
+  return std::string();
+}
+
 }  // namespace dymslam

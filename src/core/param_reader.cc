@@ -73,8 +73,16 @@ std::string joinMessages(const std::string& head, const std::vector<std::string>
   return out;
 }
 
-std::vector<std::string> outOfRangeIntegers(const std::string& text) {
-  std::vector<std::string> out;
+namespace {
+
+struct KeyLine {
+  std::string key, value;  // value: its first word (up to a blank or a comment)
+  bool top = false;        // not indented: a key of the file's top-level map
+};
+
+// The "key: value" lines of a settings text (comments and lines without a colon left out).
+std::vector<KeyLine> keyLines(const std::string& text) {
+  std::vector<KeyLine> out;
   std::size_t start = 0;
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
@@ -82,21 +90,40 @@ std::vector<std::string> outOfRangeIntegers(const std::string& text) {
     const std::string line = text.substr(start, end - start);
     start = end + 1;
     const std::size_t colon = line.find(':');
-    if (colon == std::string::npos || line.find('#') < colon) continue;
-    std::size_t k0 = line.find_first_not_of(" \t");
-    const std::string key = line.substr(k0, line.find_last_not_of(" \t", colon - 1) + 1 - k0);
-    std::size_t v0 = line.find_first_not_of(" \t", colon + 1);
-    if (v0 == std::string::npos) continue;
-    std::size_t v1 = line.find_first_of(" \t#\r", v0);
-    const std::string value = line.substr(v0, (v1 == std::string::npos ? line.size() : v1) - v0);
-    std::size_t d0 = value[0] == '-' || value[0] == '+' ? 1 : 0;
-    if (d0 >= value.size() || value.find_first_not_of("0123456789", d0) != std::string::npos) continue;  // not an integer
-    const std::size_t nz = value.find_first_not_of('0', d0);
-    const std::string digits = nz == std::string::npos ? "0" : value.substr(nz);
-    // |v| <= 2147483647 (2147483648 for a negative value)
-    const std::string limit = value[0] == '-' ? "2147483648" : "2147483647";
-    if (digits.size() > limit.size() || (digits.size() == limit.size() && digits > limit))
-      out.push_back(key + ": " + value + " is out of range (32-bit integer)");
+    const std::size_t k0 = line.find_first_not_of(" \t");
+    if (colon == std::string::npos || k0 == std::string::npos || k0 >= colon || line[k0] == '#' || line[k0] == '%') continue;
+    KeyLine kl;
+    kl.top = k0 == 0;
+    kl.key = line.substr(k0, line.find_last_not_of(" \t", colon - 1) + 1 - k0);
+    const std::size_t v0 = line.find_first_not_of(" \t", colon + 1);
+    if (v0 != std::string::npos) {
+      const std::size_t v1 = line.find_first_of(" \t#\r", v0);
+      kl.value = line.substr(v0, (v1 == std::string::npos ? line.size() : v1) - v0);
+    }
+    out.push_back(std::move(kl));
+  }
+  return out;
+}
+
+// |v| of an integer literal beyond 32 bits (false for anything else)
+bool beyond32Bits(const std::string& value) {
+  if (value.empty()) return false;
+  const std::size_t d0 = value[0] == '-' || value[0] == '+' ? 1 : 0;
+  if (d0 >= value.size() || value.find_first_not_of("0123456789", d0) != std::string::npos) return false;
+  const std::size_t nz = value.find_first_not_of('0', d0);
+  const std::string digits = nz == std::string::npos ? "0" : value.substr(nz);
+  const std::string limit = value[0] == '-' ? "2147483648" : "2147483647";
+  return digits.size() > limit.size() || (digits.size() == limit.size() && digits > limit);
+}
+
+}  // namespace
+
+std::vector<std::string> settingsTextProblems(const std::string& text) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const KeyLine& kl : keyLines(text)) {
+    if (beyond32Bits(kl.value)) out.push_back(kl.key + ": " + kl.value + " is out of range (32-bit integer)");
+    if (kl.top && !seen.insert(kl.key).second) out.push_back(kl.key + " is given twice (only the first would count)");
   }
   return out;
 }

@@ -32,6 +32,9 @@ Status CameraIntrinsics::check(const std::string& who, bool require_size) const 
     return bad(who + ": focal lengths must be positive and finite (fx=" + num(fx) + ", fy=" + num(fy) + ")");
   if (!std::isfinite(cx) || !std::isfinite(cy))
     return bad(who + ": principal point must be finite (cx=" + num(cx) + ", cy=" + num(cy) + ")");
+  if (width > 0 && height > 0 && (cx < 0 || cx > width || cy < 0 || cy > height))
+    return bad(who + ": principal point (" + num(cx) + ", " + num(cy) + ") lies outside the " + std::to_string(width) +
+               "x" + std::to_string(height) + " image");
   if (fx / fy > 2.0 || fy / fx > 2.0)
     return bad(who + ": aspect ratio fx/fy=" + num(fx / fy) + " is implausible");
   if (!(dist.empty() || dist.size() == 4 || dist.size() == 5 || dist.size() == 8))

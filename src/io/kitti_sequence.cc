@@ -66,6 +66,7 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
 
   std::vector<double> times;
   const std::string tpath = joinPath(dir, "times.txt");
+  if (const std::string why = notAFileReason(tpath); !why.empty() && why != "does not exist") return Error{tpath + " " + why};
   if (isRegularFile(tpath)) {
     auto t = readTimes(tpath, lfiles.size());
     if (!t) return t.error();

@@ -1,8 +1,10 @@
 #include "dymslam/io/orbslam_settings.h"
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
+#include "dymslam/core/atomic_file.h"
 #include "dymslam/core/param_reader.h"
 
 #include <cmath>
@@ -234,11 +236,11 @@ Result<StereoCalibration> readOrbSlamSettings(const cv::FileNode& root, const st
 }
 
 Result<StereoCalibration> loadOrbSlamSettings(const std::string& path) {
-  if (!io_detail::isRegularFile(path)) return Error{path + ": settings file does not exist"};
+  if (const std::string why = notAFileReason(path); !why.empty()) return Error{path + ": settings file " + why};
   {
     std::ifstream in(path, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::vector<std::string> bad = outOfRangeIntegers(text);
+    const std::vector<std::string> bad = settingsTextProblems(text);
     if (!bad.empty()) return Error{path + ": " + joinMessages("", bad)};
   }
   cv::FileStorage fs;
@@ -246,6 +248,8 @@ Result<StereoCalibration> loadOrbSlamSettings(const std::string& path) {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
       return Error{path + ": cannot open settings file"};
   } catch (const cv::Exception& e) {
+    // (OpenCV says "(buf)" for an empty file)
+    if (std::filesystem::file_size(path) == 0) return Error{path + ": settings file is empty"};
     return Error{path + ": not a valid OpenCV YAML file (" + e.err + ")"};
   }
   return readOrbSlamSettings(fs.root(), path);

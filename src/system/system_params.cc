@@ -10,6 +10,7 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "dymslam/core/atomic_file.h"
 #include "dymslam/core/param_reader.h"
 
 namespace dymslam {
@@ -109,13 +110,12 @@ Status SystemParams::check() const {
 Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
   SystemParams p;
   if (yaml_path.empty()) return p;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(yaml_path, ec))
-    return Error{"settings file '" + yaml_path + "' does not exist"};
+  if (const std::string why = notAFileReason(yaml_path); !why.empty())
+    return Error{"settings file '" + yaml_path + "' " + why};
   {
     std::ifstream in(yaml_path, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::vector<std::string> bad = outOfRangeIntegers(text);
+    const std::vector<std::string> bad = settingsTextProblems(text);
     if (!bad.empty()) return Error{"settings file '" + yaml_path + "': " + joinMessages("", bad)};
   }
   cv::FileStorage fs;

@@ -44,7 +44,7 @@ TEST(ParamReaderTest, EmptyRootReadsNothing) {
 
 TEST(ParamReader, IntegerLiteralsBeyond32BitsAreFound) {
   // (OpenCV's FileStorage reads 4294969296 as 2000 and -2147483649 as 2147483647)
-  const std::vector<std::string> bad = outOfRangeIntegers(
+  const std::vector<std::string> bad = settingsTextProblems(
       "%YAML:1.0\nTracker.n_features: 4294969296\nSegmentation.min_object_features: -2147483649\n"
       "  Dense.x:   99999999999999999999   # comment\nA.ok: 2147483647\nA.neg: -2147483648\nA.zeros: 0000000000002\n"
       "A.real: 4294969296.5\nA.text: 4294969296abc\n# C.commented: 4294969296\nA.list: [1, 2]\n");
@@ -52,8 +52,17 @@ TEST(ParamReader, IntegerLiteralsBeyond32BitsAreFound) {
   EXPECT_NE(bad[0].find("Tracker.n_features: 4294969296"), std::string::npos) << bad[0];
   EXPECT_NE(bad[1].find("Segmentation.min_object_features: -2147483649"), std::string::npos) << bad[1];
   EXPECT_NE(bad[2].find("Dense.x"), std::string::npos) << bad[2];
-  EXPECT_TRUE(outOfRangeIntegers("").empty());
-  EXPECT_TRUE(outOfRangeIntegers("a:\n:\n : 1\n").empty());
+  EXPECT_TRUE(settingsTextProblems("").empty());
+  EXPECT_TRUE(settingsTextProblems("a:\n:\n : 1\n").empty());
+}
+
+TEST(ParamReader, ATopLevelKeyGivenTwiceIsFound) {
+  // (FileStorage keeps the first silently); nested keys of two matrices are not duplicates
+  const std::vector<std::string> bad = settingsTextProblems(
+      "%YAML:1.0\nTracker.n_features: 1000\nLEFT.K: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+      "RIGHT.K: !!opencv-matrix\n   rows: 3\n   cols: 3\nTracker.n_features: 3000\n");
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_NE(bad[0].find("Tracker.n_features is given twice"), std::string::npos) << bad[0];
 }
 
 }  // namespace dymslam

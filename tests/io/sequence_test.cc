@@ -17,6 +17,19 @@ using test::TempDir;
 
 const std::string kCorridor = std::string(DYMSLAM_SHARED_DATA) + "/dev_corridor";
 
+TEST(Sequence, ATimesTxtThatIsADirectoryIsNamed) {
+  // (it was taken for a missing times.txt: 10 Hz assumed with a warning)
+  TempDir dir;
+  const std::filesystem::path seq = std::filesystem::path(dir.path()) / "seq";
+  std::filesystem::copy(std::string(DYMSLAM_SOURCE_DIR) + "/Examples/data/corridor_short", seq,
+                        std::filesystem::copy_options::recursive);
+  std::filesystem::remove(seq / "times.txt");
+  std::filesystem::create_directory(seq / "times.txt");
+  auto s = openSequence(seq.string(), {});
+  ASSERT_FALSE(s.ok());
+  EXPECT_TRUE(contains(s.message(), "times.txt is a directory")) << s.message();
+}
+
 TEST(Sequence, DevCorridor) {
   DYMSLAM_SKIP_WITHOUT_DATA(!std::filesystem::exists(kCorridor), "no " << kCorridor);
   auto seq = openSequence(kCorridor, {});

@@ -38,6 +38,23 @@ TEST(OrbSlamSettings, ATopLevelThatIsNoMapIsAnErrorNotACrash) {
   EXPECT_FALSE(c.ok());
 }
 
+TEST(OrbSlamSettings, EmptyFilesDirectoriesAndAPrincipalPointOutsideTheImageAreNamed) {
+  // ("(buf)" for an empty file, "does not exist" for a directory, cx far outside accepted)
+  TempDir dir;
+  const std::string empty = dir.path() + "/empty.yaml";
+  { std::ofstream{empty}; }
+  auto e = loadOrbSlamSettings(empty);
+  ASSERT_FALSE(e.ok());
+  EXPECT_TRUE(contains(e.message(), "is empty")) << e.message();
+  auto d = loadOrbSlamSettings(dir.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_TRUE(contains(d.message(), "is a directory")) << d.message();
+  auto cx = fromText("%YAML:1.0\nCamera.fx: 350.0\nCamera.fy: 350.0\nCamera.cx: 5000.0\nCamera.cy: 187.5\n"
+                     "Camera.width: 672\nCamera.height: 376\nCamera.bf: 42.0\n");
+  ASSERT_FALSE(cx.ok());
+  EXPECT_TRUE(contains(cx.message(), "outside the 672x376 image")) << cx.message();
+}
+
 TEST(OrbSlamSettings, EveryShippedYamlLoads) {
   const std::string dir = std::string(DYMSLAM_SOURCE_DIR) + "/third_party_configs";
   int n = 0;

@@ -17,4 +17,8 @@ Status makeDirs(const std::string& path);
 // Reads a whole text file.
 Result<std::string> readFile(const std::string& path);
 
+// Why `path` cannot be read as a file, for a message: "does not exist", "is a directory, not a
+// file" or "is not a regular file"; empty when it is a regular file.
+std::string notAFileReason(const std::string& path);
+
 }  // namespace dymslam

@@ -61,10 +61,10 @@ class ParamKeyLog {
 std::vector<std::string> unknownKeys(const cv::FileNode& root, const std::vector<std::string>& prefixes,
                                      const std::set<std::string>& known);
 
-// The keys of a settings file's text whose value is an integer literal beyond 32 bits
-// ("Key: 4294969296"): OpenCV's FileStorage wraps those silently (to 2000), past every range
-// check, so the text is checked before it is parsed. Messages "Key: value is out of range".
-std::vector<std::string> outOfRangeIntegers(const std::string& text);
+// What OpenCV's FileStorage would let pass silently in a settings file's text, checked before it
+// is parsed: an integer literal beyond 32 bits ("Key: 4294969296", read as 2000, past every
+// range check) and a top-level key given twice (the first would win). One message each.
+std::vector<std::string> settingsTextProblems(const std::string& text);
 
 // Joins messages with "; " after `head` (empty list: empty string).
 std::string joinMessages(const std::string& head, const std::vector<std::string>& messages);
