@@ -7,6 +7,7 @@ add_library(dymslam_core
   pose.cc
   profiler.cc
   stereo_rig.cc
+  text_excerpt.cc
 )
 target_include_directories(dymslam_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dymslam_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)

@@ -1,5 +1,9 @@
 #include "dymslam/eval/run_output.h"
 
+#include <limits>
+
+#include <cerrno>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -73,9 +77,12 @@ Result<RunOutput> loadRunOutput(const std::string& dir) {
       if (!entry.is_directory()) continue;
       const std::string name = entry.path().filename().string();
       char* end = nullptr;
+      errno = 0;
       const long id = std::strtol(name.c_str(), &end, 10);
-      if (name.empty() || *end != '\0' || id < 1)
-        return Error{"'" + entry.path().string() + "': object directory name must be an id >= 1"};
+      // (an id past int's range would wrap to another, or to -1)
+      if (name.empty() || *end != '\0' || errno == ERANGE || id < 1 || id > std::numeric_limits<int>::max())
+        return Error{"'" + entry.path().string() + "': object directory name must be an id in [1, " +
+                     std::to_string(std::numeric_limits<int>::max()) + "]"};
       if (fs::exists(entry.path() / "model.ply"))
         run.object_models[static_cast<int>(id)] = (entry.path() / "model.ply").string();
       for (const char* name : {"velocity.txt", "prediction.txt"}) {

@@ -1,5 +1,7 @@
 #include "dymslam/io/euroc.h"
 
+#include "dymslam/core/text_excerpt.h"
+
 #include <map>
 #include <sstream>
 
@@ -47,7 +49,7 @@ Result<std::map<std::string, Value>> parseTolerantYaml(const std::string& text, 
     while (indent < static_cast<int>(line.size()) && line[indent] == ' ') ++indent;
     const size_t colon = t.find(':');
     if (colon == std::string::npos)
-      return Error{path + ": line " + std::to_string(ln + 1) + ": expected 'key: value', got '" + t + "'"};
+      return Error{path + ": line " + std::to_string(ln + 1) + ": expected 'key: value', got '" + textExcerpt(t) + "'"};
     const std::string key = trim(t.substr(0, colon));
     std::string val = trim(t.substr(colon + 1));
     while (!stack.empty() && stack.back().first >= indent) stack.pop_back();
@@ -99,7 +101,7 @@ Result<EurocCamera> parseEurocSensor(const std::string& text, const std::string&
       if (trim(tok).empty()) continue;
       auto d = parseDouble(tok);
       if (!d) {
-        errors.push_back(key + " (line " + std::to_string(it->second.line) + "): '" + trim(tok) + "' is not a number");
+        errors.push_back(key + " (line " + std::to_string(it->second.line) + "): '" + textExcerpt(trim(tok)) + "' is not a number");
         return {};
       }
       v.push_back(*d);
@@ -122,10 +124,10 @@ Result<EurocCamera> parseEurocSensor(const std::string& text, const std::string&
 
   EurocCamera cam;
   const std::string model = str("camera_model");
-  if (!model.empty() && model != "pinhole") errors.push_back("camera_model: '" + model + "' is not supported (pinhole only)");
+  if (!model.empty() && model != "pinhole") errors.push_back("camera_model: '" + textExcerpt(model) + "' is not supported (pinhole only)");
   const std::string dmodel = str("distortion_model");
   if (!dmodel.empty() && dmodel != "radial-tangential" && dmodel != "radtan" && dmodel != "plumb_bob")
-    errors.push_back("distortion_model: '" + dmodel + "' is not supported (radial-tangential only)");
+    errors.push_back("distortion_model: '" + textExcerpt(dmodel) + "' is not supported (radial-tangential only)");
   const auto in = list("intrinsics", {4});
   const auto dist = list("distortion_coefficients", {4, 5});
   const auto res = list("resolution", {2});
@@ -197,9 +199,9 @@ Result<std::vector<EurocImageEntry>> parseEurocCsv(const std::string& text, cons
     if (t.empty() || t[0] == '#') continue;
     const auto parts = split(t, ',');
     const std::string where = path + ": line " + std::to_string(ln + 1) + ": ";
-    if (parts.size() < 2) return Error{where + "expected '<timestamp ns>,<filename>', got '" + t + "'"};
+    if (parts.size() < 2) return Error{where + "expected '<timestamp ns>,<filename>', got '" + textExcerpt(t) + "'"};
     auto ns = parseInt(parts[0]);
-    if (!ns || *ns < 0) return Error{where + "'" + trim(parts[0]) + "' is not a timestamp in nanoseconds"};
+    if (!ns || *ns < 0) return Error{where + "'" + textExcerpt(trim(parts[0])) + "' is not a timestamp in nanoseconds"};
     EurocImageEntry e{*ns, trim(parts[1]), ln + 1};
     if (e.filename.empty()) return Error{where + "empty file name"};
     if (!out.empty() && e.timestamp_ns <= out.back().timestamp_ns)

@@ -1,5 +1,7 @@
 #include "dymslam/io/kitti_calib.h"
 
+#include "dymslam/core/text_excerpt.h"
+
 #include <array>
 #include <cmath>
 #include <map>
@@ -31,7 +33,7 @@ Result<StereoCalibration> parseKittiCalib(const std::string& text, const std::st
     std::array<double, 12> m{};
     for (int i = 0; i < 12; ++i) {
       auto v = parseDouble(toks[i]);
-      if (!v) return fail(where + ": '" + toks[i] + "' is not a number");
+      if (!v) return fail(where + ": '" + textExcerpt(toks[i]) + "' is not a number");
       m[i] = *v;
     }
     if (P.count(key)) return fail(where + ": " + key + " given twice");

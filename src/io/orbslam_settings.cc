@@ -6,6 +6,7 @@
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/core/param_reader.h"
+#include "dymslam/core/text_excerpt.h"
 
 #include <cmath>
 #include <optional>
@@ -179,7 +180,7 @@ Result<StereoCalibration> readOrbSlamSettings(const cv::FileNode& root, const st
     const cv::FileNode n = root["Camera.type"];
     const std::string type = n.isString() ? static_cast<std::string>(n) : std::string();
     if (type != "PinHole")
-      return Error{source + ": Camera.type '" + type + "' is not supported (only PinHole)"};
+      return Error{source + ": Camera.type '" + textExcerpt(type) + "' is not supported (only PinHole)"};
   }
   if (rd.has("LEFT.K") && !rd.has("Camera.fx") && !rd.has("Camera1.fx")) {
     readExplicitRectification(rd, c);

@@ -1,5 +1,7 @@
 #include "dymslam/io/zed_conf.h"
 
+#include "dymslam/core/text_excerpt.h"
+
 #include <map>
 #include <optional>
 #include <sstream>
@@ -20,7 +22,7 @@ Result<ZedResolution> parseZedResolution(const std::string& name) {
   if (n == "hd720" || n == "hd") return ZedResolution::kHD720;
   if (n == "hd1080" || n == "fhd") return ZedResolution::kHD1080;
   if (n == "hd2k" || n == "2k") return ZedResolution::kHD2K;
-  return Error{"unknown ZED resolution '" + name + "' (expected vga, hd720, hd1080 or hd2k)"};
+  return Error{"unknown ZED resolution '" + textExcerpt(name) + "' (expected vga, hd720, hd1080 or hd2k)"};
 }
 
 const char* zedSectionSuffix(ZedResolution res) {
@@ -68,7 +70,7 @@ Result<StereoCalibration> parseZedConf(const std::string& text, const std::strin
     }
     const size_t eq = line.find('=');
     if (eq == std::string::npos)
-      return Error{path + ": line " + std::to_string(ln + 1) + ": expected key=value, got '" + line + "'"};
+      return Error{path + ": line " + std::to_string(ln + 1) + ": expected key=value, got '" + textExcerpt(line) + "'"};
     ini[section][toLower(trim(line.substr(0, eq)))] = {trim(line.substr(eq + 1)), ln + 1};
   }
 

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "dymslam/core/text_excerpt.h"
+
 namespace dymslam::detail {
 
 Status forEachDataLine(const std::string& text, const std::function<Status(int, const std::string&)>& fn) {
@@ -49,13 +51,6 @@ bool parseNumbers(const std::string& line, std::vector<double>* out, const char*
 
 std::string where(const std::string& name, int line) { return name + ":" + std::to_string(line); }
 
-std::string excerpt(const std::string& line) {
-  std::string out;
-  for (char ch : line) {
-    if (out.size() >= 80) return out + "...";
-    out += (static_cast<unsigned char>(ch) < 32 && ch != '\t') ? '?' : ch;
-  }
-  return out;
-}
+std::string excerpt(const std::string& line) { return textExcerpt(line); }
 
 }  // namespace dymslam::detail

@@ -1,4 +1,5 @@
 #include "dymslam/core/param_reader.h"
+#include "dymslam/core/text_excerpt.h"
 
 #include <gtest/gtest.h>
 
@@ -63,6 +64,14 @@ TEST(ParamReader, ATopLevelKeyGivenTwiceIsFound) {
       "RIGHT.K: !!opencv-matrix\n   rows: 3\n   cols: 3\nTracker.n_features: 3000\n");
   ASSERT_EQ(bad.size(), 1u);
   EXPECT_NE(bad[0].find("Tracker.n_features is given twice"), std::string::npos) << bad[0];
+}
+
+TEST(TextExcerpt, BytesThatAreNotPrintableAsciiAreEscapedAndLongTextCut) {
+  EXPECT_EQ(textExcerpt("abc 1.5"), "abc 1.5");
+  EXPECT_EQ(textExcerpt(std::string("a\x01\xff\tb", 5)), "a\\x01\\xFF b");
+  const std::string e = textExcerpt(std::string(200, 'x'));
+  EXPECT_EQ(e, std::string(80, 'x') + "...");
+  for (unsigned char c : textExcerpt(std::string("\x80\x00\x1b[31m", 7))) EXPECT_TRUE(c >= 32 && c < 127) << int(c);
 }
 
 }  // namespace dymslam

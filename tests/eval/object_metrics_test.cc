@@ -1,5 +1,10 @@
 #include "dymslam/eval/object_metrics.h"
 
+#include <filesystem>
+#include <fstream>
+
+#include "dymslam/eval/run_output.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -145,6 +150,31 @@ TEST(Association, MaskCandidatesAndTrajectoryFallback) {
   const auto b = greedyAssign(trajectoryCandidates(gtt, estt, 0.01, 2.0));
   ASSERT_EQ(b.size(), 1u);
   EXPECT_EQ(b.at(2), 9);
+}
+
+}  // namespace
+}  // namespace dymslam
+
+namespace dymslam {
+namespace {
+
+TEST(RunOutput, ObjectDirectoryIdsBeyondIntAreRejectedNotWrapped) {
+  // ("4294967297" and "99999999999999999999" became 1 and -1)
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "run_output_ids";
+  for (const char* name : {"4294967297", "99999999999999999999", "0", "x1", "2147483648"}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir / "objects" / name);
+    { std::ofstream(dir / "camera_tum.txt") << "0 0 0 0 0 0 0 1\n"; }
+    Result<RunOutput> r = loadRunOutput(dir.string());
+    EXPECT_FALSE(r.ok()) << name;
+    if (!r.ok()) EXPECT_NE(r.message().find("object directory name"), std::string::npos) << r.message();
+  }
+  fs::remove_all(dir);
+  fs::create_directories(dir / "objects" / "2147483647");
+  { std::ofstream(dir / "camera_tum.txt") << "0 0 0 0 0 0 0 1\n"; }
+  EXPECT_TRUE(loadRunOutput(dir.string()).ok());
+  fs::remove_all(dir);
 }
 
 }  // namespace

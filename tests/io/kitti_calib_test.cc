@@ -66,6 +66,14 @@ TEST(KittiCalib, MalformedLineNamesFileAndLine) {
   auto c2 = parseKittiCalib(nan_text, "calib.txt", true);
   ASSERT_FALSE(c2.ok());
   EXPECT_TRUE(contains(c2.message(), "'abc' is not a number")) << c2.message();
+
+  // binary bytes in a number are quoted escaped, not written raw to the terminal
+  std::string bin_text = kCalib;
+  bin_text.replace(bin_text.find("6.071928000000e+02"), 18, std::string("\x89PNG\x1b[2J", 9));
+  auto c3 = parseKittiCalib(bin_text, "calib.txt", true);
+  ASSERT_FALSE(c3.ok());
+  EXPECT_TRUE(contains(c3.message(), "\\x89PNG\\x1B[2J")) << c3.message();
+  for (unsigned char ch : c3.message()) EXPECT_TRUE(ch == '\n' || (ch >= 32 && ch < 127)) << int(ch);
 }
 
 TEST(KittiCalib, MissingAndBrokenMatrices) {
