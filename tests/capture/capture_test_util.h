@@ -34,14 +34,14 @@ class FakeCameraEnv {
   FakeCameraEnv() : FakeCameraEnv(Vars{}) {}
   explicit FakeCameraEnv(Vars vars) {
     for (const char* k : {"FAKE_V4L2_SEQUENCE", "FAKE_V4L2_FORMATS", "FAKE_V4L2_LOOP", "FAKE_V4L2_MAX_FRAMES",
-                          "FAKE_V4L2_UNPLUG_AFTER", "FAKE_V4L2_EIO_EVERY"})
+                          "FAKE_V4L2_UNPLUG_AFTER", "FAKE_V4L2_EIO_EVERY", "FAKE_V4L2_STALL_EVERY", "FAKE_V4L2_STALL_MS"})
       ::unsetenv(k);
     ::setenv("FAKE_V4L2_DEVICE", kFakeDevice, 1);
     for (const auto& [k, v] : vars) ::setenv(k.c_str(), v.c_str(), 1);
   }
   ~FakeCameraEnv() {
     for (const char* k : {"FAKE_V4L2_SEQUENCE", "FAKE_V4L2_FORMATS", "FAKE_V4L2_LOOP", "FAKE_V4L2_MAX_FRAMES",
-                          "FAKE_V4L2_UNPLUG_AFTER", "FAKE_V4L2_EIO_EVERY"})
+                          "FAKE_V4L2_UNPLUG_AFTER", "FAKE_V4L2_EIO_EVERY", "FAKE_V4L2_STALL_EVERY", "FAKE_V4L2_STALL_MS"})
       ::unsetenv(k);
   }
 };

@@ -132,6 +132,30 @@ TEST(CaptureThread, StalledCameraIsAnError) {
   EXPECT_EQ(cap.stats().delivered, 2u);
 }
 
+TEST(CaptureThread, StallsShorterThanTheTimeoutAreRiddenOut) {
+  // the sensor pauses 150 ms every 5 frames; the stall timeout is 0.6 s: every frame comes
+  FakeCameraEnv env({{"FAKE_V4L2_MAX_FRAMES", "15"}, {"FAKE_V4L2_STALL_EVERY", "5"}, {"FAKE_V4L2_STALL_MS", "150"}});
+  Rig rig = openVga(100);
+  ASSERT_TRUE(rig.camera);
+  auto q = std::make_shared<SpscQueue<StereoFrame>>(4, QueuePolicy::kBlock, "capture");
+  CaptureOptions opt;
+  opt.max_frames = 15;
+  opt.poll_timeout_ms = 50;
+  opt.stall_timeout_s = 0.6;
+  CaptureThread cap(std::move(rig.camera), rig.rectifier, q, opt);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(cap.start().ok());
+  std::vector<double> ts;
+  while (auto f = q->pop()) ts.push_back(f->timestamp);
+  ASSERT_TRUE(cap.join().ok()) << cap.endReason();
+  EXPECT_EQ(cap.endReason(), "frame limit");
+  EXPECT_EQ(cap.stats().delivered, 15u);
+  // the pauses are in the stream: 3 x 150 ms on top of 15 frames at 100 fps
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+  ASSERT_EQ(ts.size(), 15u);
+  EXPECT_GT(ts[4] - ts[3], 0.14);  // (frame 4, the fifth, comes late)
+}
+
 TEST(CaptureThread, StopEndsCleanlyAndCalibrationSizeIsChecked) {
   FakeCameraEnv env({{"FAKE_V4L2_LOOP", "1"}});
   {

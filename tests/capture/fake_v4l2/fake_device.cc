@@ -67,7 +67,9 @@ void produce(Dev* d) {
   const int w = d->fmt.w, h = d->fmt.h, fps = d->fps;
   const double t_on = d->t_on;
   const std::uint64_t limit = d->limit;
-  const long eio_every = d->eio_every;
+  const long eio_every = d->eio_every, stall_every = d->stall_every;
+  const double stall_s = d->stall_ms / 1000.0;
+  double stalled = 0;  // the schedule's delay so far (stalls)
   std::shared_ptr<fake_v4l2::FrameSource> source = d->source;
   lock.unlock();
   const size_t stride = static_cast<size_t>(w) * 2, bytes = stride * h;
@@ -89,7 +91,8 @@ void produce(Dev* d) {
         source->render(k, w, h, stride, staging.data());
       }
     }
-    const double due = t_on + double(k + 1) / fps;
+    if (stall_every > 0 && (k + 1) % static_cast<std::uint64_t>(stall_every) == 0) stalled += stall_s;
+    const double due = t_on + stalled + double(k + 1) / fps;
     for (double t = now(); t < due && d->run.load(); t = now())
       ::usleep(static_cast<useconds_t>(std::min(due - t, 0.02) * 1e6) + 1);
     lock.lock();
@@ -150,6 +153,9 @@ int openFake(const char* path, int flags) {
   }
   d.unplug_after = envLong("FAKE_V4L2_UNPLUG_AFTER", -1);
   d.eio_every = envLong("FAKE_V4L2_EIO_EVERY", 0);
+  d.stall_every = envLong("FAKE_V4L2_STALL_EVERY", 0);  // every N frames the sensor stalls ...
+  d.stall_ms = envLong("FAKE_V4L2_STALL_MS", 0);        // ... for this long
+
   if (d.source->size() > 0 && envLong("FAKE_V4L2_LOOP", 0) == 0) d.limit = d.source->size();
   const long max_frames = envLong("FAKE_V4L2_MAX_FRAMES", 0);
   if (max_frames > 0) d.limit = std::min<std::uint64_t>(d.limit, static_cast<std::uint64_t>(max_frames));

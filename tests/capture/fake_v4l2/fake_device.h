@@ -74,6 +74,7 @@ struct Dev {
   double t_on = 0;
   std::uint64_t next_k = 0, dequeued = 0;
   long unplug_after = -1, eio_every = 0;
+  long stall_every = 0, stall_ms = 0;  // FAKE_V4L2_STALL_EVERY / _MS: the sensor pauses
   std::uint64_t limit = UINT64_MAX;
   std::shared_ptr<fake_v4l2::FrameSource> source;
   std::thread producer;  // the "sensor": fills queued buffers in real time while streaming
