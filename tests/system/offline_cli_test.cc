@@ -312,5 +312,12 @@ TEST(OfflineEndToEnd, DevCorridorAccuracy) {
 TEST(OfflineEndToEnd, DevTurntableAccuracy) {
   expectAccuracy("dev_turntable", 0.01, 0.45, {{1, 0.9, 0.07, 0.74}, {2, 0.95, 0.06, 0.85}});
 }
+// Real KITTI footage against its GPS/INS poses. The bounds are libviso2's figures on the same
+// 51 frames (SE(3)-aligned ATE 15.2 cm, rotation RMSE 1.18 deg, measured side by side: the
+// baseline the project set out to beat); the real-footage issue's targets (3 cm, 0.6 deg) are
+// not met yet (9.6 cm, 0.71 deg).
+TEST(OfflineEndToEnd, KittiOdom06CameraBeatsLibviso2) {
+  expectAccuracy("real/kitti_odom06_first51", 0.152, 1.18);
+}
 
 }  // namespace
