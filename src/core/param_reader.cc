@@ -1,5 +1,7 @@
 #include "dymslam/core/param_reader.h"
 
+#include "dymslam/core/atomic_file.h"
+
 namespace dymslam {
 namespace {
 thread_local ParamKeyLog* key_log = nullptr;
@@ -117,6 +119,16 @@ bool beyond32Bits(const std::string& value) {
 }
 
 }  // namespace
+
+Status checkSettingsFile(const std::string& path) {
+  Result<std::string> text = readFile(path);
+  if (!text) return Error{text.message()};
+  // (OpenCV's parser says "(buf)" for an empty file)
+  if (text->empty()) return Error{"the file is empty"};
+  const std::vector<std::string> bad = settingsTextProblems(*text);
+  if (!bad.empty()) return Error{joinMessages("", bad)};
+  return Status::Ok();
+}
 
 std::vector<std::string> settingsTextProblems(const std::string& text) {
   std::vector<std::string> out;

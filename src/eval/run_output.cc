@@ -1,13 +1,11 @@
 #include "dymslam/eval/run_output.h"
 
-#include <limits>
-
 #include <cerrno>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 
 #include "dymslam/core/atomic_file.h"
 

@@ -1,6 +1,7 @@
 // KITTI odometry layout: image_2/3 (colour) or image_0/1 (gray), calib.txt, times.txt.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/core/logging.h"
@@ -66,7 +67,7 @@ Result<std::unique_ptr<StereoSequence>> openKitti(const std::string& dir, const 
 
   std::vector<double> times;
   const std::string tpath = joinPath(dir, "times.txt");
-  if (const std::string why = notAFileReason(tpath); !why.empty() && why != "does not exist") return Error{tpath + " " + why};
+  if (!isRegularFile(tpath) && std::filesystem::exists(tpath)) return Error{tpath + " " + notAFileReason(tpath)};
   if (isRegularFile(tpath)) {
     auto t = readTimes(tpath, lfiles.size());
     if (!t) return t.error();

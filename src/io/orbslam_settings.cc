@@ -1,9 +1,5 @@
 #include "dymslam/io/orbslam_settings.h"
 
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-
 #include "dymslam/core/atomic_file.h"
 #include "dymslam/core/param_reader.h"
 #include "dymslam/core/text_excerpt.h"
@@ -238,19 +234,12 @@ Result<StereoCalibration> readOrbSlamSettings(const cv::FileNode& root, const st
 
 Result<StereoCalibration> loadOrbSlamSettings(const std::string& path) {
   if (const std::string why = notAFileReason(path); !why.empty()) return Error{path + ": settings file " + why};
-  {
-    std::ifstream in(path, std::ios::binary);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::vector<std::string> bad = settingsTextProblems(text);
-    if (!bad.empty()) return Error{path + ": " + joinMessages("", bad)};
-  }
+  if (Status s = checkSettingsFile(path); !s) return Error{path + ": " + s.message()};
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
       return Error{path + ": cannot open settings file"};
   } catch (const cv::Exception& e) {
-    // (OpenCV says "(buf)" for an empty file)
-    if (std::filesystem::file_size(path) == 0) return Error{path + ": settings file is empty"};
     return Error{path + ": not a valid OpenCV YAML file (" + e.err + ")"};
   }
   return readOrbSlamSettings(fs.root(), path);

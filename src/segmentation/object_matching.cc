@@ -202,8 +202,8 @@ double clusterVelocityRatio(const Eigen::Vector3d& v_cluster, const Eigen::Vecto
   const Eigen::Vector3d d = v_cluster - v_object;
   const double along = d.dot(ray);
   const double across = (d - along * ray).norm();
-  const double sigma_z = z * z / std::max(1e-9, rig.bf()) * sigma_d_px *
-                         std::sqrt(2.0 / static_cast<double>(std::max<std::size_t>(1, n))) / std::max(1, frames);
+  const double sigma_z =
+      rig.depthSigma(z, sigma_d_px) * std::sqrt(2.0 / static_cast<double>(std::max<std::size_t>(1, n))) / std::max(1, frames);
   return std::max(across / tol, std::abs(along) / (tol + 3 * sigma_z));
 }
 

@@ -160,7 +160,7 @@ SurfaceAlignResult alignToSurface(const ObjectSurface& model, const std::vector<
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   std::vector<double> sigma(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i)
-    sigma[i] = std::max(stereoDepthSigma(rig, samples[i].p.z(), opt.sigma_disparity_px), 0.25 * model.voxel());
+    sigma[i] = std::max(rig.depthSigma(samples[i].p.z(), opt.sigma_disparity_px), 0.25 * model.voxel());
   SE3 T = T_init;
   Mat6 H = Mat6::Zero();
   int inliers = 0;

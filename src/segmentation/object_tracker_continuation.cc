@@ -38,7 +38,7 @@ int ObjectTracker::continuationOf(const ObjectState& obj, const ObjectObservatio
   if (static_cast<int>(pts.size()) < params_.min_object_features) return -1;
   std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
   const double zm = z[z.size() / 2];
-  const double noise = 2 * zm * zm / std::max(1e-9, rig.bf()) * kSigmaDisparityPx;  // (2 sigma of a point's depth)
+  const double noise = 2 * rig.depthSigma(zm, kSigmaDisparityPx);  // (2 sigma of a point's depth)
   // obj's own poses (o.earlier: those held back until now, oldest first; then this frame's)
   const auto ownPose = [&](std::uint64_t j) -> const SE3* {
     if (j == frame.index) return &o.T_world_object;

@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -112,12 +109,7 @@ Result<SystemParams> loadSystemParams(const std::string& yaml_path) {
   if (yaml_path.empty()) return p;
   if (const std::string why = notAFileReason(yaml_path); !why.empty())
     return Error{"settings file '" + yaml_path + "' " + why};
-  {
-    std::ifstream in(yaml_path, std::ios::binary);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::vector<std::string> bad = settingsTextProblems(text);
-    if (!bad.empty()) return Error{"settings file '" + yaml_path + "': " + joinMessages("", bad)};
-  }
+  if (Status s = checkSettingsFile(yaml_path); !s) return Error{"settings file '" + yaml_path + "': " + s.message()};
   cv::FileStorage fs;
   try {
     if (!fs.open(yaml_path, cv::FileStorage::READ))

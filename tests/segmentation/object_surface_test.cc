@@ -67,7 +67,7 @@ void checkRecovered(const Eigen::Vector3d& h, const SE3& T_co0, const Eigen::Vec
   // the voxel: 2 cm, or the depth noise at the object's distance where that is larger (finer
   // voxels make a thick shell of a noisy surface, whose voxel means are not on it, and the
   // covariance no longer holds)
-  ObjectSurface model(std::max(0.02, stereoDepthSigma(rig, T_co0.translation().z(), sd)));
+  ObjectSurface model(std::max(0.02, rig.depthSigma(T_co0.translation().z(), sd)));
   for (int k = 0; k < 5; ++k) model.fuse(viewBox(rig, h, T_co0, step, sd, &rng), T_co0.inverse());
   SE3 motion = SE3::Identity();  // object frame: new <- old pose of the object points
   motion.linear() = Eigen::AngleAxisd(turn_deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();

@@ -65,6 +65,9 @@ std::vector<std::string> unknownKeys(const cv::FileNode& root, const std::vector
 // is parsed: an integer literal beyond 32 bits ("Key: 4294969296", read as 2000, past every
 // range check) and a top-level key given twice (the first would win). One message each.
 std::vector<std::string> settingsTextProblems(const std::string& text);
+// A settings file read and checked before it is parsed: Ok, or why not ("is empty", the
+// problems of settingsTextProblems, or why it cannot be read).
+Status checkSettingsFile(const std::string& path);
 
 // Joins messages with "; " after `head` (empty list: empty string).
 std::string joinMessages(const std::string& head, const std::vector<std::string>& messages);

@@ -2,6 +2,7 @@
 // enters the pipeline.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -21,6 +22,8 @@ struct StereoRig {
   double baseline = 0;  // metres
 
   double bf() const { return fx * baseline; }
+  // Depth noise of a point at depth z whose disparity has this noise (px): z^2 / bf * sigma.
+  double depthSigma(double z, double sigma_disparity_px) const { return z * z / std::max(1e-9, bf()) * sigma_disparity_px; }
   // Checks that the values describe a usable rig; names the first bad value.
   Status check() const;
 };

@@ -30,11 +30,6 @@ struct SurfaceSample {
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
 };
 
-// Stereo depth noise of a point at depth z: z^2 / bf * sigma_disparity_px.
-inline double stereoDepthSigma(const StereoRig& rig, double z, double sigma_disparity_px) {
-  return z * z / rig.bf() * sigma_disparity_px;
-}
-
 // The voxel should be no finer than the samples' depth noise: finer, a noisy surface fills a
 // thick shell of voxels whose means are not on it (the alignment's covariance then understates
 // its error).
