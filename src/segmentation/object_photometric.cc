@@ -65,7 +65,7 @@ ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat
                                          const StereoRig& rig, const std::vector<cv::Point2f>& points,
                                          const std::vector<float>& disparities, const SE3& T_static_prev_cur,
                                          const SE3& T_start, const ObjectAlignOptions& opt,
-                                         const std::vector<AlignView>& views) {
+                                         const std::vector<AlignView>& views, const std::vector<SE3>& other_starts) {
   ObjectAlignResult res;
   res.T_prev_cur = T_start;
   if (points.size() < 3 || disparities.size() != points.size() || prev_gray.empty() || cur_gray.empty() ||
@@ -115,7 +115,21 @@ ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat
   ro.stride = stride;
   ro.max_shift_px = opt.max_shift_px;
   ro.min_pixels = opt.min_pixels / (stride * stride);
-  const SE3 T1 = refineMotionPhotometric(cur, depth, prev, rc, mask, T_start, ro);
+  SE3 T1 = refineMotionPhotometric(cur, depth, prev, rc, mask, T_start, ro);
+  if (!other_starts.empty()) {
+    int n = 0;
+    double best = photometricCost(cur, depth, prev, rc, mask, T1, stride, &n);
+    for (const SE3& start : other_starts) {
+      const SE3 T = refineMotionPhotometric(cur, depth, prev, rc, mask, start, ro);
+      int m = 0;
+      const double c = photometricCost(cur, depth, prev, rc, mask, T, stride, &m);
+      if (m >= ro.min_pixels && (n < ro.min_pixels || c < best)) {
+        best = c;
+        n = m;
+        T1 = T;
+      }
+    }
+  }
 
   // Pixels the static world's motion explains better leave (a vote over the frame before and
   // the earlier views), then the motion is refined again.

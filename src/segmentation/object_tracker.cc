@@ -307,15 +307,22 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
         in[i] = 1;
         kept.push_back(i);
       }
+    bool by_pixels = false;  // too few features: tracked by its pixels
     if (!has_cluster && static_cast<int>(kept.size()) < params_.persist_min_features) {
-      obj.T_co = T_co_prev;  // not seen after all
-      obj.T_wo = T_wo_prev;
-      continue;
+      by_pixels = params_.persist_pixel_age > 0 && obj.reported && consecutive &&
+                  trackByPixels(&obj, frame, M * T_co_prev, T_co_prev, rig);
+      if (!by_pixels) {
+        obj.T_co = T_co_prev;  // not seen after all
+        obj.T_wo = T_wo_prev;
+        continue;
+      }
     }
     obj.initialised = true;
     ++obj.frames_seen;
     feats = std::move(kept);
-    if (consecutive && params_.grow_radius_px > 0) growFeatures(frame, rig, obj, claimed, out.feature_labels, &feats);
+    if (consecutive && params_.grow_radius_px > 0)
+      growFeatures(frame, rig, obj, claimed, out.feature_labels,
+                   by_pixels ? pointSeeds(obj, obj.T_co, frame.index, rig) : featureSeeds(frame, feats), &feats);
     {
       const std::vector<int> before = feats;
       gateDepth(frame, &feats);
@@ -328,7 +335,7 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       for (int i : before)  // cluster features the gate removed do not keep the label
         if (!stays[i] && out.feature_labels[i] == obj.id) out.feature_labels[i] = -1;
     }
-    if (params_.photometric_pose && consecutive) refinePhotometric(&obj, frame, feats, T_co_prev, rig);
+    if (params_.photometric_pose && consecutive && !by_pixels) refinePhotometric(&obj, frame, feats, T_co_prev, rig);
     for (int i : feats) claimed[i] = 1;
     std::sort(feats.begin(), feats.end());
     for (int i : feats) out.feature_labels[i] = obj.id;
@@ -356,7 +363,9 @@ ObjectFrameResult ObjectTracker::update(const TrackedFrame& frame, const Segment
       obj.T_co = frame.T_world_camera.inverse() * obj.T_wo;
       if (!obj.window.empty() && obj.window.back().index == frame.index) obj.window.back().T_object_camera = obj.T_co.inverse();
     }
-    const Eigen::Vector3d cw = frame.T_world_camera * featureCentroid(frame, feats);
+    // (tracked by its pixels without features: its centroid moves with it)
+    const Eigen::Vector3d cw = by_pixels && feats.empty() ? Eigen::Vector3d(obj.T_wo * T_wo_prev.inverse() * obj.c_world)
+                                                          : frame.T_world_camera * featureCentroid(frame, feats);
     obj.c_history.emplace_back(frame.index, obj.T_wo);
     while (obj.c_history.size() > 16) obj.c_history.pop_front();
     if (has_cluster) obj.last_cluster = frame.index;

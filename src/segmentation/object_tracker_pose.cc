@@ -63,24 +63,45 @@ std::vector<int> featuresAround(const TrackedFrame& frame, const std::vector<int
 
 }  // namespace
 
-// Features next to the object's (image radius, depth) that are not labelled with another
+std::vector<Eigen::Vector3d> ObjectTracker::featureSeeds(const TrackedFrame& frame, const std::vector<int>& feats) {
+  std::vector<Eigen::Vector3d> seeds;
+  for (int j : feats) {
+    const Feature& g = frame.features[j];
+    if (g.hasDepth()) seeds.emplace_back(g.kp.pt.x, g.kp.pt.y, g.depth);
+  }
+  return seeds;
+}
+
+std::vector<Eigen::Vector3d> ObjectTracker::pointSeeds(const ObjectState& obj, const SE3& T_co, std::uint64_t frame_index,
+                                                       const StereoRig& rig) const {
+  std::vector<Eigen::Vector3d> seeds;
+  for (const auto& [key, p] : obj.points) {
+    if (frame_index > p.last_seen + static_cast<std::uint64_t>(params_.persist_pixel_age)) continue;
+    const Eigen::Vector3d c = T_co * p.p_obj;
+    if (c.z() <= 0.1) continue;
+    const double u = rig.fx * c.x() / c.z() + rig.cx, v = rig.fy * c.y() / c.z() + rig.cy;
+    if (u < 0 || v < 0 || u > rig.width - 1 || v > rig.height - 1) continue;
+    seeds.emplace_back(u, v, c.z());
+  }
+  return seeds;
+}
+
+// Features next to the seeds (image radius, depth) that are not labelled with another
 // object and whose frame-to-frame 3D-3D motion fits the object's motion at least as well
 // as the camera's ego-motion join it.
 void ObjectTracker::growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
                                  const std::vector<char>& claimed, const std::vector<int>& labels,
-                                 std::vector<int>* feats) const {
-  if (feats->empty()) return;
+                                 const std::vector<Eigen::Vector3d>& seeds, std::vector<int>* feats) const {
+  if (seeds.empty()) return;
   const double r2 = params_.grow_radius_px * params_.grow_radius_px;
   std::vector<int> add;
   for (std::size_t i = 0; i < frame.features.size(); ++i) {
     const Feature& f = frame.features[i];
     if (claimed[i] || labels[i] > 0 || !f.hasDepth() || f.u_right < 0 || f.track_id < 0) continue;
     bool near = false;
-    for (int j : *feats) {
-      const Feature& g = frame.features[j];
-      if (!g.hasDepth()) continue;
-      const double du = f.kp.pt.x - g.kp.pt.x, dv = f.kp.pt.y - g.kp.pt.y;
-      if (du * du + dv * dv <= r2 && std::abs(f.depth - g.depth) <= params_.grow_depth_m) {
+    for (const Eigen::Vector3d& g : seeds) {
+      const double du = f.kp.pt.x - g.x(), dv = f.kp.pt.y - g.y();
+      if (du * du + dv * dv <= r2 && std::abs(f.depth - g.z()) <= params_.grow_depth_m) {
         near = true;
         break;
       }
@@ -471,23 +492,62 @@ const ObjectTracker::Images* ObjectTracker::imagesAt(std::uint64_t index) const 
 
 void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
                                       const SE3& T_co_prev, const StereoRig& rig) const {
-  const auto cam_prev = camera_poses_.find(prev_index_);
-  const Images* prev = imagesAt(prev_index_);
-  if (cam_prev == camera_poses_.end() || !prev) return;
   std::vector<cv::Point2f> pts;
   std::vector<float> disp;
   stereoPoints(frame, feats, &pts, &disp);
   if (pts.size() < 5) return;
+  const std::optional<ObjectAlignResult> r = alignPixels(*obj, frame, pts, disp, T_co_prev, T_co_prev * obj->T_co.inverse(), rig);
+  if (!r) return;
+  const SE3 T_co = r->T_prev_cur.inverse() * T_co_prev;
+  if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
+  obj->T_co = T_co;
+  obj->T_wo = frame.T_world_camera * T_co;
+  obj->photo_motion = std::make_pair(frame.index, r->T_prev_cur);
+}
+
+bool ObjectTracker::trackByPixels(ObjectState* obj, const TrackedFrame& frame, const SE3& T_co_pred, const SE3& T_co_prev,
+                                  const StereoRig& rig) const {
+  std::vector<cv::Point2f> pts;
+  std::vector<float> disp;
+  for (const Eigen::Vector3d& q : pointSeeds(*obj, T_co_pred, frame.index, rig)) {
+    pts.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    disp.push_back(static_cast<float>(rig.bf() / q.z()));
+  }
+  if (static_cast<int>(pts.size()) < params_.persist_min_features) return false;
+  const auto cam_prev = camera_poses_.find(prev_index_);
+  if (cam_prev == camera_poses_.end()) return false;
+  const SE3 T_rest = cam_prev->second.inverse() * frame.T_world_camera;  // at rest: it moves as the static world
+  const std::optional<ObjectAlignResult> r =
+      alignPixels(*obj, frame, pts, disp, T_co_prev, T_co_prev * T_co_pred.inverse(), rig, {T_rest});
+  // Its region (the points' box and disparity range) holds some of the floor and background
+  // too: on the dev sequences an object tracked so keeps 35-90 % of the samples, a region
+  // that has slid onto the background under 30 %. A third is the line.
+  if (!r || r->pixels < ObjectAlignOptions{}.min_pixels || 3 * r->pixels < r->pixels + r->dropped_static) return false;
+  const SE3 T_co = r->T_prev_cur.inverse() * T_co_prev;
+  if ((T_co.translation() - T_co_pred.translation()).norm() > params_.max_jump_m) return false;
+  obj->T_co = T_co;
+  obj->T_wo = frame.T_world_camera * T_co;
+  obj->photo_motion = std::make_pair(frame.index, r->T_prev_cur);
+  return true;
+}
+
+std::optional<ObjectAlignResult> ObjectTracker::alignPixels(const ObjectState& obj, const TrackedFrame& frame,
+                                                            const std::vector<cv::Point2f>& pts,
+                                                            const std::vector<float>& disp, const SE3& T_co_prev,
+                                                            const SE3& T_start, const StereoRig& rig,
+                                                            const std::vector<SE3>& other_starts) const {
+  const auto cam_prev = camera_poses_.find(prev_index_);
+  const Images* prev = imagesAt(prev_index_);
+  if (cam_prev == camera_poses_.end() || !prev) return std::nullopt;
   const SE3 T_static = cam_prev->second.inverse() * frame.T_world_camera;
-  const SE3 T_start = T_co_prev * obj->T_co.inverse();
   // an earlier view, where the object's motion and the static world's are further apart
   std::vector<AlignView> views;
   if (params_.photometric_view_gap >= 2 && frame.index >= static_cast<std::uint64_t>(params_.photometric_view_gap)) {
     const std::uint64_t k = frame.index - static_cast<std::uint64_t>(params_.photometric_view_gap);
     const auto cam_k = camera_poses_.find(k);
-    const auto obj_k = std::find_if(obj->T_co_history.begin(), obj->T_co_history.end(), [&](const auto& e) { return e.first == k; });
+    const auto obj_k = std::find_if(obj.T_co_history.begin(), obj.T_co_history.end(), [&](const auto& e) { return e.first == k; });
     const Images* at_k = imagesAt(k);
-    if (cam_k != camera_poses_.end() && obj_k != obj->T_co_history.end() && at_k) {
+    if (cam_k != camera_poses_.end() && obj_k != obj.T_co_history.end() && at_k) {
       AlignView v;
       v.gray = at_k->left;
       v.T_view_cur_static = cam_k->second.inverse() * frame.T_world_camera;
@@ -496,13 +556,9 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
     }
   }
   const ObjectAlignResult r = alignObjectPhotometric(prev->left, frame.left_gray, frame.right_gray, rig, pts, disp,
-                                                     T_static, T_start, ObjectAlignOptions{}, views);
-  if (!r.ok) return;
-  const SE3 T_co = r.T_prev_cur.inverse() * T_co_prev;
-  if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
-  obj->T_co = T_co;
-  obj->T_wo = frame.T_world_camera * T_co;
-  obj->photo_motion = std::make_pair(frame.index, r.T_prev_cur);
+                                                     T_static, T_start, ObjectAlignOptions{}, views, other_starts);
+  if (!r.ok) return std::nullopt;
+  return r;
 }
 
 }  // namespace dymslam

@@ -56,6 +56,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("persist_min_features", &persist_min_features);
   r.readInt("coast_frames", &coast_frames);
   r.readInt("persist_max_gap", &persist_max_gap);
+  r.readInt("persist_pixel_age", &persist_pixel_age);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readInt("backfill_frames", &backfill_frames);
@@ -151,6 +152,7 @@ Status SegmentationParams::check() const {
   need(coast_frames >= 0 && coast_frames <= 10, "Segmentation.coast_frames must be in [0, 10]");
   need(persist_min_features >= 0, "Segmentation.persist_min_features must be >= 0 (0: off)");
   need(persist_max_gap >= 1 && persist_max_gap <= 100, "Segmentation.persist_max_gap must be in [1, 100]");
+  need(persist_pixel_age >= 0 && persist_pixel_age <= 1000, "Segmentation.persist_pixel_age must be in [0, 1000]");
   need(fin(persist_min_motion_m) && persist_min_motion_m >= 0, "Segmentation.persist_min_motion_m must be >= 0");
   need(gap_fill_frames >= 0 && gap_fill_frames <= 100, "Segmentation.gap_fill_frames must be in [0, 100]");
   need(std::isfinite(gap_fill_max_velocity_change_m) && gap_fill_max_velocity_change_m >= 0,

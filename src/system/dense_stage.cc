@@ -284,8 +284,9 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   };
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
-    // (a predicted object's region is moved from its last keyframe; a young one's waits)
-    if (keyframe && !o.predicted && !young(o.id, msg.index)) {
+    // (a predicted object's region is moved from its last keyframe, as is that of one tracked
+    // by its pixels without features; a young one's waits)
+    if (keyframe && !o.predicted && !o.features.empty() && !young(o.id, msg.index)) {
       KeyframeMask& km = keyframe_masks_[o.id];
       km.index = msg.index;
       km.points_object = labelPixelsInObjectFrame(*labels, depth, o.id, T_co.inverse(), rig_, params_.warp_stride,

@@ -150,6 +150,26 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
   return (n1 >= opt.min_pixels && after < before) ? T : T_start;
 }
 
+double photometricCost(const cv::Mat& grey_cur, const cv::Mat& depth, const cv::Mat& grey_prev, const StereoRig& rig,
+                       const cv::Mat& mask, const SE3& T, int stride, int* n) {
+  *n = 0;
+  if (depth.empty() || mask.size() != depth.size() || grey_cur.size() != depth.size() ||
+      grey_prev.size() != depth.size() || grey_cur.type() != CV_32F || grey_prev.type() != CV_32F ||
+      mask.type() != CV_8U)
+    return 0.0;
+  std::vector<AlignSample> s;
+  stride = std::max(1, stride);
+  for (int y = 0; y < depth.rows; y += stride)
+    for (int x = 0; x < depth.cols; x += stride) {
+      const float z = depth.at<float>(y, x);
+      if (!mask.at<std::uint8_t>(y, x) || !(z > 0)) continue;
+      s.push_back({Eigen::Vector3f((x - static_cast<float>(rig.cx)) * z / static_cast<float>(rig.fx),
+                                   (y - static_cast<float>(rig.cy)) * z / static_cast<float>(rig.fy), z),
+                   grey_cur.at<float>(y, x)});
+    }
+  return meanDifference(s, grey_prev, rig, T, n);
+}
+
 cv::Mat regionDisparity(const cv::Mat& left, const cv::Mat& right, cv::Rect region, double lo, double hi, int block) {
   region &= cv::Rect(0, 0, left.cols, left.rows);
   cv::Mat out(region.size(), CV_32F, cv::Scalar(0));

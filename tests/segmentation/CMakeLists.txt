@@ -2,6 +2,7 @@ dymslam_add_test(segmentation_test
   SOURCES multi_model_test.cc motion_segmenter_test.cc object_tracker_test.cc object_reporting_test.cc
           object_persistence_test.cc object_continuation_test.cc
           object_pose_noise_test.cc object_photometric_test.cc object_surface_test.cc
+          object_pixel_tracking_test.cc
   LIBS dymslam_segmentation)
 
 # Benchmark (not a test): scripts/benchmark_segmentation.sh runs it.

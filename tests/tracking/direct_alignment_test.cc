@@ -1,4 +1,5 @@
-// Direct alignment helpers (tracking/direct_alignment.h): the local disparity of a region.
+// Direct alignment helpers (tracking/direct_alignment.h): the local disparity of a region, and
+// the photometric cost of a motion.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -80,10 +81,65 @@ TEST(RegionDisparity, ARangeBeyondTheImageGivesNoDisparityAndNoThrow) {
     cv::Mat d;
     ASSERT_NO_THROW(d = regionDisparity(p.left, p.right, region, lo, hi, 5)) << lo << " " << hi;
     ASSERT_EQ(d.size(), region.size());
-    if (lo >= 400 || std::isnan(lo)) EXPECT_EQ(cv::countNonZero(d), 0) << lo;
+    if (lo >= 400 || std::isnan(lo)) {
+      EXPECT_EQ(cv::countNonZero(d), 0) << lo;
+    }
   }
   // a region partly outside the image: cut to it
   EXPECT_EQ(regionDisparity(p.left, p.right, cv::Rect(p.left.cols - 20, 30, 100, 80), 1.0, 15.0, 5).cols, 20);
+}
+
+// A fronto-parallel textured plane at 2 m shifted by a known camera-frame translation between
+// the frames: the cost is lowest at the true motion, higher at the start or at another motion,
+// and 0 with nothing landed.
+TEST(PhotometricCost, IsLowestAtTheTrueMotion) {
+  StereoRig rig;
+  rig.fx = rig.fy = 300;
+  rig.cx = 159.5;
+  rig.cy = 79.5;
+  rig.width = 320;
+  rig.height = 160;
+  rig.baseline = 0.12;
+  cv::Mat tex(160, 320, CV_8U);
+  cv::RNG rng(9);
+  rng.fill(tex, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(tex, tex, cv::Size(7, 7), 1.5);
+  cv::Mat cur, prev;
+  tex.convertTo(cur, CV_32F);
+  // prev(u) = cur(u - 6): the plane moved 6 px (4 cm at 2 m) to the right since prev
+  prev = cv::Mat(cur.size(), CV_32F, cv::Scalar(0));
+  cur(cv::Rect(0, 0, 314, 160)).copyTo(prev(cv::Rect(6, 0, 314, 160)));
+  const cv::Mat depth(cur.size(), CV_32F, cv::Scalar(2.0f));
+  cv::Mat mask(cur.size(), CV_8U, cv::Scalar(0));
+  mask(cv::Rect(40, 30, 240, 100)).setTo(255);
+  SE3 truth = SE3::Identity();
+  truth.translation() = Eigen::Vector3d(0.04, 0, 0);  // current camera frame -> previous, with the plane
+  SE3 other = SE3::Identity();
+  other.translation() = Eigen::Vector3d(-0.02, 0, 0);
+  int n_truth = 0, n_id = 0, n_other = 0;
+  const double c_truth = photometricCost(cur, depth, prev, rig, mask, truth, 2, &n_truth);
+  const double c_id = photometricCost(cur, depth, prev, rig, mask, SE3::Identity(), 2, &n_id);
+  const double c_other = photometricCost(cur, depth, prev, rig, mask, other, 2, &n_other);
+  EXPECT_EQ(n_truth, 120 * 50);
+  EXPECT_LT(c_truth, 0.5);
+  EXPECT_GT(c_id, 5.0);
+  EXPECT_GT(c_other, 5.0);
+  // refineMotionPhotometric from 1.5 px off goes to it; from the identity (6 px, beyond its
+  // max_shift_px) it keeps the start
+  SE3 near = SE3::Identity();
+  near.translation() = Eigen::Vector3d(0.03, 0, 0);
+  const SE3 refined = refineMotionPhotometric(cur, depth, prev, rig, mask, near);
+  EXPECT_NEAR(refined.translation().x(), 0.04, 0.002);
+  int n = 0;
+  EXPECT_LT(photometricCost(cur, depth, prev, rig, mask, refined, 2, &n), photometricCost(cur, depth, prev, rig, mask, near, 2, &n));
+  EXPECT_TRUE(refineMotionPhotometric(cur, depth, prev, rig, mask, SE3::Identity()).isApprox(SE3::Identity()));
+  // nothing lands (everything behind the camera), wrong types: 0 and none landed
+  SE3 behind = SE3::Identity();
+  behind.translation() = Eigen::Vector3d(0, 0, -5);
+  EXPECT_EQ(photometricCost(cur, depth, prev, rig, mask, behind, 2, &n), 0.0);
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(photometricCost(tex, depth, prev, rig, mask, truth, 2, &n), 0.0);
+  EXPECT_EQ(n, 0);
 }
 
 }  // namespace

@@ -56,11 +56,14 @@ void stereoPoints(const TrackedFrame& frame, const std::vector<int>& feats, std:
 
 // prev_gray, cur_gray, cur_right: CV_8UC1 rectified images of the rig. points/disparities: the
 // object's features in the current left image. T_static_prev_cur: the static world's motion
-// (T_prevcam_world * T_world_curcam); T_start: the object's motion to refine.
+// (T_prevcam_world * T_world_curcam); T_start: the object's motion to refine. other_starts:
+// further starts (e.g. the object at rest); the refined motion with the lowest mean grey
+// difference over the object's pixels goes on to the static-pixel test.
 ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat& cur_gray, const cv::Mat& cur_right,
                                          const StereoRig& rig, const std::vector<cv::Point2f>& points,
                                          const std::vector<float>& disparities, const SE3& T_static_prev_cur,
                                          const SE3& T_start, const ObjectAlignOptions& opt = {},
-                                         const std::vector<AlignView>& views = {});
+                                         const std::vector<AlignView>& views = {},
+                                         const std::vector<SE3>& other_starts = {});
 
 }  // namespace dymslam

@@ -24,6 +24,7 @@
 #include "dymslam/segmentation/motion_segmenter.h"
 #include "dymslam/segmentation/object_ba.h"
 #include "dymslam/segmentation/object_matching.h"
+#include "dymslam/segmentation/object_photometric.h"
 #include "dymslam/segmentation/segmentation_params.h"
 #include "dymslam/tracking/types.h"
 
@@ -131,6 +132,18 @@ class ObjectTracker {
   // pose starts from it and the window BA gets it as a measured motion.
   void refinePhotometric(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats,
                          const SE3& T_co_prev, const StereoRig& rig) const;
+  // Seen in the frame before but with too few features to persist on now: the same direct
+  // alignment, its region given by the stored points (seen in the last persist_pixel_age
+  // frames) projected with the predicted pose T_co_pred. True (pose and measured motion set)
+  // when enough of its pixels align and the static world does not explain most of them.
+  bool trackByPixels(ObjectState* obj, const TrackedFrame& frame, const SE3& T_co_pred, const SE3& T_co_prev,
+                     const StereoRig& rig) const;
+  // Direct alignment of the region of the given image points and disparities, from T_co_prev
+  // (the pose in the frame before) and T_start (motion current -> previous camera frame).
+  std::optional<ObjectAlignResult> alignPixels(const ObjectState& obj, const TrackedFrame& frame,
+                                               const std::vector<cv::Point2f>& pts, const std::vector<float>& disp,
+                                               const SE3& T_co_prev, const SE3& T_start, const StereoRig& rig,
+                                               const std::vector<SE3>& other_starts = {}) const;
   // Returns the keys of the points dropped as outliers of the solve.
   std::vector<long> adjustWindow(ObjectState* obj, const TrackedFrame& frame, const std::vector<int>& feats, const StereoRig& rig);
   SE3 predictWorldPose(const ObjectState& obj, std::uint64_t frame_index) const;
@@ -150,8 +163,16 @@ class ObjectTracker {
   // (over Lb) put between the features' points over the longer baseline (-1: no points).
   double disagreementPx(const TrackedFrame& frame, const StereoRig& rig, const std::vector<int>& feats, const SE3& Wa,
                         double La, const SE3& Wb, double Lb) const;
+  // Unlabelled features near the seeds (image u, v and depth: the object's features, or for
+  // one tracked by its pixels its stored points at its new pose) that move with the object.
   void growFeatures(const TrackedFrame& frame, const StereoRig& rig, const ObjectState& obj,
-                    const std::vector<char>& claimed, const std::vector<int>& labels, std::vector<int>* feats) const;
+                    const std::vector<char>& claimed, const std::vector<int>& labels,
+                    const std::vector<Eigen::Vector3d>& seeds, std::vector<int>* feats) const;
+  // Seeds of growFeatures from the object's features / from its stored points (persist_pixel_age).
+  static std::vector<Eigen::Vector3d> featureSeeds(const TrackedFrame& frame, const std::vector<int>& feats);
+  // (stored points seen in the last persist_pixel_age frames, placed with T_co, in the image)
+  std::vector<Eigen::Vector3d> pointSeeds(const ObjectState& obj, const SE3& T_co, std::uint64_t frame_index,
+                                          const StereoRig& rig) const;
   void recordTracks(const TrackedFrame& frame);
   // Whether `o` goes into the output: once the object's points (its features of this
   // frame) have moved report_min_motion_m (median), and report_min_motion_px in the image,

@@ -103,6 +103,12 @@ struct SegmentationParams {
   // stopped object), while at least persist_min_features of them fit its pose (0: off).
   int persist_min_features = 6;
   int persist_max_gap = 5;          // ... up to this many frames after it was last seen
+  // An object seen in the frame before whose features are too few now is tracked by its
+  // pixels (direct alignment over the region of its stored points seen in the last this many
+  // frames, projected with its predicted pose), while they align and the static world does
+  // not explain most of them: turning in place or stopped, its tracks break or fit the
+  // ego-motion (0: off).
+  int persist_pixel_age = 30;
   // An object not seen, in the frames just after it was (at most this many), gets its
   // constant-velocity pose when it moved steadily before (0: off).
   int coast_frames = 2;

@@ -32,6 +32,12 @@ SE3 refineMotionPhotometric(const cv::Mat& grey_cur, const cv::Mat& depth, const
                             const StereoRig& rig, const cv::Mat& mask, const SE3& T_start,
                             const PhotometricRefineOptions& opt = {});
 
+// Mean |I_prev(pi(T p)) - I_cur(u)| over the pixels of `mask` with depth (every stride-th in x
+// and y) that land in grey_prev under T (same images as refineMotionPhotometric); n: how many
+// landed. 0 when none did.
+double photometricCost(const cv::Mat& grey_cur, const cv::Mat& depth, const cv::Mat& grey_prev, const StereoRig& rig,
+                       const cv::Mat& mask, const SE3& T, int stride, int* n);
+
 // Disparity (px, CV_32F, region-sized, 0 = none) of the left pixels in `region` within [lo, hi],
 // by semi-global matching (block size `block`) of the image rows the region covers; left and
 // right: CV_8UC1 rectified images.
