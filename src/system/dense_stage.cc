@@ -86,8 +86,14 @@ void DenseStage::process(const FrameMsg& msg) {
   cv::Mat grey;
   if (params_.motion_check || params_.warp_photo_max_diff > 0) grey = motionCheckImage(msg.left);
   const std::vector<LabelledPoint> points = labelledPoints(f.features);
-  Result<FrameLabeler::Output> lab = [&] {
+  Result<FrameLabeler::Output> lab = [&]() -> Result<FrameLabeler::Output> {
     ScopedTimer t(profiler_, keyframe ? "dense.labels_keyframe" : "dense.labels");
+    // (off keyframes the superpixels serve the labels only)
+    if (!keyframe && !labelsNeedSuperpixels(msg, points)) {
+      FrameLabeler::Output out;
+      out.labels = cv::Mat(msg.left.size(), CV_32S, cv::Scalar(0));
+      return out;
+    }
     return labeler_->label(msg.left, depth, points, keyframe ? projectedMasks(msg) : std::map<int, cv::Mat>{});
   }();
   if (!lab) throw std::runtime_error("dense labels: " + lab.message());
@@ -266,6 +272,29 @@ cv::Mat DenseStage::warpedMaskBehindStatic(const std::vector<Eigen::Vector3f>& p
   return mask;
 }
 
+const std::vector<Eigen::Vector3f>* DenseStage::usableKeyframeMask(int id, std::uint64_t index) const {
+  const auto it = keyframe_masks_.find(id);
+  if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
+      index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
+    return nullptr;
+  return &it->second.points_object;
+}
+
+bool DenseStage::labelsNeedSuperpixels(const FrameMsg& msg, const std::vector<LabelledPoint>& points) const {
+  std::set<int> voted;
+  for (const LabelledPoint& p : points)
+    if (p.label > 0) voted.insert(p.label);
+  if (voted.empty()) return false;
+  if (!params_.warp_keyframe_masks || !msg.objects) return true;
+  for (int id : voted) {
+    const bool warped = std::any_of(msg.objects->objects.begin(), msg.objects->objects.end(),
+                                    [&](const auto& o) { return o.id == id; }) &&
+                        usableKeyframeMask(id, msg.index);
+    if (!warped) return true;
+  }
+  return false;
+}
+
 std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, const cv::Mat& depth,
                                             const cv::Mat& grey, cv::Mat* labels) {
   std::set<int> warped;
@@ -274,14 +303,7 @@ std::set<int> DenseStage::warpKeyframeMasks(const FrameMsg& msg, bool keyframe, 
   const bool occlusion = params_.warp_occlusion_margin_m > 0;
   if (keyframe && occlusion)
     static_points_ = labelPixelsInObjectFrame(*labels, depth, 0, msg.frame->T_world_camera, rig_, params_.warp_stride);
-  // An object's keyframe pixels, when recent enough to be moved into this frame (or null).
-  auto usable = [&](int id) -> const std::vector<Eigen::Vector3f>* {
-    const auto it = keyframe_masks_.find(id);
-    if (it == keyframe_masks_.end() || it->second.points_object.empty() ||
-        msg.index > it->second.index + static_cast<std::uint64_t>(params_.warp_max_age))
-      return nullptr;
-    return &it->second.points_object;
-  };
+  auto usable = [&](int id) { return usableKeyframeMask(id, msg.index); };
   for (const auto& o : msg.objects->objects) {
     const SE3 T_co = T_cw * o.T_world_object;
     // (a predicted object's region is moved from its last keyframe, as is that of one tracked

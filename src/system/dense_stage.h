@@ -27,6 +27,7 @@ class FrameLabeler;
 class StaticVoxelMap;
 class ObjectModel;
 struct Superpixels;
+struct LabelledPoint;
 
 struct DenseStageOptions {
   std::string output_dir;   // masks/, static_map.ply, objects/<id>/model.ply, scene/
@@ -132,6 +133,13 @@ class DenseStage {
     std::vector<float> values;                   // and their grey levels (warp_photo_max_diff > 0)
   };
   std::map<int, KeyframeMask> keyframe_masks_;  // by object id
+  // Object id's keyframe pixels when recent enough (warp_max_age) to be moved into frame
+  // `index` (or null).
+  const std::vector<Eigen::Vector3f>* usableKeyframeMask(int id, std::uint64_t index) const;
+  // Off keyframes: whether the superpixel labels can matter. Every object that features vote
+  // for gets its region from its keyframe mask moved into the frame (replacing what the votes
+  // gave it); without such votes everything is static.
+  bool labelsNeedSuperpixels(const FrameMsg& msg, const std::vector<LabelledPoint>& points) const;
   struct PastFrame {
     std::uint64_t index = 0;
     cv::Mat grey;  // motionCheckImage

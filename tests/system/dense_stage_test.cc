@@ -9,6 +9,7 @@
 #include <optional>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/dev_rig.h"
@@ -48,7 +49,8 @@ cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) {
   return bgr;
 }
 
-FrameMsg frameMsg(int f) {
+// The object is in the results (and its features labelled) from frame `first` on.
+FrameMsg frameMsg(int f, int first = 0) {
   FrameMsg m;
   m.index = static_cast<std::uint64_t>(f);
   m.timestamp = f / 15.0;
@@ -62,7 +64,7 @@ FrameMsg frameMsg(int f) {
     for (int u = 8; u < kRig.width - 8; u += 12) {
       Feature ft;
       ft.kp.pt = cv::Point2f(static_cast<float>(u), static_cast<float>(v));
-      ft.label = object.at<std::uint8_t>(v, u) ? 1 : 0;
+      ft.label = f >= first && object.at<std::uint8_t>(v, u) ? 1 : 0;
       frame->features.push_back(ft);
     }
   m.frame = frame;
@@ -71,8 +73,8 @@ FrameMsg frameMsg(int f) {
   ObjectObservation o;
   o.id = 1;
   o.T_world_object = o.T_camera_object = boxPose(f);
-  o.first_sight = f == 0;
-  objects->objects.push_back(o);
+  o.first_sight = f == first;
+  if (f >= first) objects->objects.push_back(o);
   m.objects = objects;
   return m;
 }
@@ -99,6 +101,41 @@ TEST(DenseStage, YoungObjectGetsNoModelFromItsFirstKeyframe) {
   EXPECT_FALSE(has_model(4, 6)) << "the keyframe of its first frame built the young object's model";
   EXPECT_TRUE(has_model(4, 7)) << "the keyframe 6 frames on did not";
   EXPECT_TRUE(has_model(0, 1)) << "with 0 the first keyframe builds it (else the test means nothing)";
+}
+
+// Off keyframes the masks need no superpixels where no feature votes for an object, or where
+// every voted object gets its region from its keyframe mask; an object voted for without a
+// keyframe mask yet still gets its region from the votes.
+TEST(DenseStage, MasksOffKeyframesWithAndWithoutSuperpixels) {
+  const std::string out = test::uniqueTempDir("dymslam_dense_stage_masks");
+  std::filesystem::create_directories(out + "/masks");
+  DenseParams params;
+  params.object_min_age_frames = 0;
+  DenseStageOptions opts;
+  opts.output_dir = out;
+  opts.save_every_keyframes = 0;
+  Profiler profiler;
+  DenseStage stage(kRig, params, opts, &profiler);
+  const int first = 2;  // after keyframe 0, before keyframe 6
+  auto iou = [&](int f) {
+    const cv::Mat m = cv::imread(out + "/masks/" + std::string(6 - std::to_string(f).size(), '0') + std::to_string(f) + ".png",
+                                 cv::IMREAD_UNCHANGED);
+    cv::Mat truth;
+    render(boxPose(f), 0, &truth);
+    const cv::Mat est = m == 1, gt = truth > 0;
+    return cv::countNonZero(est & gt) / std::max(1.0, static_cast<double>(cv::countNonZero(est | gt)));
+  };
+  auto empty = [&](int f) {
+    const cv::Mat m = cv::imread(out + "/masks/" + std::string(6 - std::to_string(f).size(), '0') + std::to_string(f) + ".png",
+                                 cv::IMREAD_UNCHANGED);
+    return !m.empty() && cv::countNonZero(m) == 0;
+  };
+  for (int f = 0; f < 9; ++f) stage.process(frameMsg(f, first));
+  EXPECT_TRUE(empty(1)) << "no object yet: all static";
+  EXPECT_GT(iou(first), 0.6) << "voted for, no keyframe mask yet: the votes' superpixels";
+  EXPECT_GT(iou(first + 1), 0.6);
+  EXPECT_GT(iou(7), 0.7) << "moved from keyframe 6";
+  EXPECT_GT(iou(8), 0.7);
 }
 
 }  // namespace
