@@ -4,6 +4,7 @@ target_link_libraries(dymslam_dense_devmeasure PUBLIC dymslam_dense dymslam_eval
 
 dymslam_add_test(dense_test
   SOURCES params_test.cc stereo_depth_test.cc slic_test.cc labeling_test.cc motion_check_test.cc boundary_refine_test.cc map_test.cc dev_sequence_test.cc
+          stereo_depth_real_test.cc
   LIBS dymslam_dense dymslam_dense_devmeasure opencv_imgcodecs)
 
 # Benchmark (not a test): scripts/benchmark_dense.sh runs it.
