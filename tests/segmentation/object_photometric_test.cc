@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "common/dev_rig.h"
+#include "common/box_scene.h"
 #include "common/ray_cast.h"
 #include "dymslam/segmentation/object_photometric.h"
 
@@ -18,42 +19,14 @@ namespace {
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
 
-struct Scene {
-  StereoRig rig = test::centredRig(320, 240, 300, 0.12);
-  // The box: 0.4 m cube, its frame at its centre; the pedestal under it (static), the wall behind.
-  Eigen::Vector3d half{0.2, 0.2, 0.2};
-  Eigen::Vector3d ped_lo{-0.25, 0.2, 1.75}, ped_hi{0.25, 0.7, 2.25};
-  double wall_z = 3.5;
-
+// The box on its pedestal, turned about its vertical axis, 2 m ahead.
+struct Scene : test::BoxScene {
+  Scene() { pedestal = std::make_pair(Eigen::Vector3d(-0.25, 0.2, 1.75), Eigen::Vector3d(0.25, 0.7, 2.25)); }
   SE3 boxPose(double yaw_deg) const {  // T_camera_object (the camera is the world)
     SE3 T = SE3::Identity();
     T.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
     T.translation() = Eigen::Vector3d(0, 0, 2.0);
     return T;
-  }
-  // Grey image of the camera at x = cam_x; `object` (optional): per pixel whether it sees the box.
-  cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) const {
-    cv::Mat img(rig.height, rig.width, CV_8U), obj(rig.height, rig.width, CV_8U, cv::Scalar(0));
-    const SE3 T_oc = T_co.inverse();
-    for (int v = 0; v < rig.height; ++v)
-      for (int u = 0; u < rig.width; ++u) {
-        const Eigen::Vector3d o(cam_x, 0, 0), d((u - rig.cx) / rig.fx, (v - rig.cy) / rig.fy, 1.0);
-        double best = (wall_z - o.z()) / d.z();
-        double val = test::valueNoise(o + best * d, 11);
-        if (auto t = test::hitBox(o, d, ped_lo, ped_hi); t && *t < best) {
-          best = *t;
-          val = test::valueNoise(o + best * d, 23);
-        }
-        const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
-        if (auto t = test::hitBox(oo, dd, -half, half); t && *t < best) {
-          best = *t;
-          val = test::valueNoise(oo + best * dd, 37);
-          obj.at<std::uint8_t>(v, u) = 255;
-        }
-        img.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
-      }
-    if (object) *object = obj;
-    return img;
   }
 };
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "common/dev_rig.h"
+#include "common/box_scene.h"
 #include "common/ray_cast.h"
 #include "dymslam/segmentation/motion_segmenter.h"
 #include "dymslam/segmentation/object_tracker.h"
@@ -17,10 +18,7 @@
 namespace dymslam {
 namespace {
 
-struct BoxScene {
-  StereoRig rig = test::centredRig(320, 240, 300, 0.12);
-  Eigen::Vector3d half{0.2, 0.2, 0.2};
-  double wall_z = 3.5;
+struct BoxScene : test::BoxScene {
   std::vector<Eigen::Vector3d> box_points, wall_points;  // object frame; world (= camera) frame
 
   BoxScene() {
@@ -42,20 +40,6 @@ struct BoxScene {
     T.linear() = Eigen::AngleAxisd((20.0 + 5.0 * f) * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
     T.translation() = Eigen::Vector3d(-0.35 + 0.03 * std::min(f, stop_at), 0.05, 2.0);
     return T;
-  }
-  cv::Mat render(const SE3& T_co, double cam_x) const {
-    cv::Mat img(rig.height, rig.width, CV_8U);
-    const SE3 T_oc = T_co.inverse();
-    for (int v = 0; v < rig.height; ++v)
-      for (int u = 0; u < rig.width; ++u) {
-        const Eigen::Vector3d o(cam_x, 0, 0), d((u - rig.cx) / rig.fx, (v - rig.cy) / rig.fy, 1.0);
-        double best = (wall_z - o.z()) / d.z();
-        double val = test::valueNoise(o + best * d, 11);
-        const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
-        if (auto t = test::hitBox(oo, dd, -half, half); t && *t < best) val = test::valueNoise(oo + *t * dd, 37);
-        img.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
-      }
-    return img;
   }
   // The frame: images always; features of the wall, and of the box's visible points when
   // box_features (stereo pixels with 0.2 px of noise; track ids fixed per point).

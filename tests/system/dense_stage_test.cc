@@ -13,7 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/dev_rig.h"
-#include "common/ray_cast.h"
+#include "common/box_scene.h"
 #include "common/temp_dir.h"
 
 namespace dymslam {
@@ -28,24 +28,13 @@ SE3 boxPose(int frame) {  // T_camera_object = T_world_object (the camera stays 
   return T;
 }
 
-// The BGR image of the camera at x = cam_x; `object`: where it sees the box.
+// The BGR image of the camera at x = cam_x; `object`: where it sees the box (a 0.5 m cube).
 cv::Mat render(const SE3& T_co, double cam_x, cv::Mat* object = nullptr) {
-  cv::Mat grey(kRig.height, kRig.width, CV_8U), obj(kRig.height, kRig.width, CV_8U, cv::Scalar(0));
-  const SE3 T_oc = T_co.inverse();
-  for (int v = 0; v < kRig.height; ++v)
-    for (int u = 0; u < kRig.width; ++u) {
-      const Eigen::Vector3d o(cam_x, 0, 0), d((u - kRig.cx) / kRig.fx, (v - kRig.cy) / kRig.fy, 1.0);
-      double val = test::valueNoise(o + (3.5 / d.z()) * d, 11);
-      const Eigen::Vector3d oo = T_oc * o, dd = T_oc.linear() * d;
-      if (auto t = test::hitBox(oo, dd, Eigen::Vector3d::Constant(-0.25), Eigen::Vector3d::Constant(0.25))) {
-        val = test::valueNoise(oo + *t * dd, 37);
-        obj.at<std::uint8_t>(v, u) = 255;
-      }
-      grey.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::clamp(val, 0.0, 255.0));
-    }
-  if (object) *object = obj;
+  test::BoxScene scene;
+  scene.rig = kRig;
+  scene.half = Eigen::Vector3d::Constant(0.25);
   cv::Mat bgr;
-  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(scene.render(T_co, cam_x, object), bgr, cv::COLOR_GRAY2BGR);
   return bgr;
 }
 
