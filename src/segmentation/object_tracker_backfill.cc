@@ -96,6 +96,9 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
   std::vector<cv::Point2f> next_pts;  // the object's points in the frame after j (image, disparity)
   std::vector<float> next_disp;
   stereoPoints(frame, feats, &next_pts, &next_disp);
+  bool by_pixels = false;  // on by its pixels from here back
+  const bool pixelsBack = params_.backfill_by_pixels && params_.persist_pixel_age > 0 && params_.photometric_pose &&
+                          params_.photometric_backfill;
   for (std::uint64_t back = 1; back <= reach; ++back) {
     const std::uint64_t j = frame.index - back;
     if (last_seen && j <= *last_seen) break;
@@ -119,13 +122,35 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
       obs_z.push_back(at_j[k]->z());
     }
     const std::size_t min_features = static_cast<std::size_t>(params_.backfill_min_features);
-    if (src.size() < min_features) break;
+    // Too few of its tracks reach back here (a turning object's break soon): on by its pixels
+    // (backfill_by_pixels), as far as they align.
+    const auto byPixels = [&]() {
+      SE3 T;
+      const auto after = T_co_at.find(j + 2);
+      const std::optional<SE3> T_co_after =
+          after != T_co_at.end() ? std::optional<SE3>(after->second) : std::nullopt;
+      if (!pixelsBack || !earlierPoseByPixels(obj, j, T_next, T_co_after, rig, &next_pts, &next_disp, &T)) return false;
+      const SE3 T_wo = cam->second * T;
+      out.emplace_back(j, T_wo);
+      T_co_at[j] = T;
+      T_next = T;
+      T_wo_next = T_wo;
+      return true;
+    };
+    if (by_pixels || src.size() < min_features) {
+      by_pixels = true;
+      if (byPixels()) continue;
+      break;
+    }
     SE3 T = T_next;  // camera j <- object, from the next frame's pose
     const std::vector<std::size_t> fit =
         refineAndFit(rig, src, obs, params_.object_huber_px, params_.object_fit_px, params_.disparity_weight, &T);
     if (fit.size() < min_features || fit.size() < 0.6 * src.size() || !T.matrix().allFinite() ||
-        ((cam->second * T).translation() - T_wo_next.translation()).norm() > params_.max_jump_m)
+        ((cam->second * T).translation() - T_wo_next.translation()).norm() > params_.max_jump_m) {
+      by_pixels = true;
+      if (byPixels()) continue;
       break;
+    }
     if (params_.photometric_pose && params_.photometric_backfill) refineEarlierPhotometric(j, rig, next_pts, next_disp, T_next, &T);
     next_pts.clear();
     next_disp.clear();
@@ -174,6 +199,64 @@ std::vector<std::pair<std::uint64_t, SE3>> ObjectTracker::earlierPoses(const Obj
   }
   std::reverse(out.begin(), out.end());
   return out;
+}
+
+bool ObjectTracker::earlierPoseByPixels(const ObjectState& obj, std::uint64_t j, const SE3& T_co_next,
+                                        const std::optional<SE3>& T_co_after, const StereoRig& rig,
+                                        std::vector<cv::Point2f>* pts_next, std::vector<float>* disp_next,
+                                        SE3* T_co) const {
+  const Images *at_j = imagesAt(j), *at_next = imagesAt(j + 1);
+  const auto cam_j = camera_poses_.find(j), cam_next = camera_poses_.find(j + 1);
+  if (!at_j || !at_next || at_next->right.empty() || cam_j == camera_poses_.end() || cam_next == camera_poses_.end())
+    return false;
+  // its pixels in frame j + 1: those of the step after (its features there, carried back with
+  // its motion) and its stored points placed there
+  std::vector<cv::Point2f> region = *pts_next;
+  std::vector<float> region_disp = *disp_next;
+  for (const Eigen::Vector3d& q : pointSeeds(obj, T_co_next, obj.last_seen, rig)) {
+    region.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    region_disp.push_back(static_cast<float>(rig.bf() / q.z()));
+  }
+  if (static_cast<int>(region.size()) < params_.persist_min_features) return false;
+  const SE3 T_static = cam_j->second.inverse() * cam_next->second;  // frame j+1 -> frame j, static world
+  // starts: at rest in the world, and on (backwards) at its motion between j + 2 and j + 1
+  std::vector<SE3> starts{T_static};
+  SE3 T_start = T_static;
+  const auto cam_after = camera_poses_.find(j + 2);
+  if (T_co_after && cam_after != camera_poses_.end()) {
+    const SE3 W = (cam_next->second * T_co_next) * (cam_after->second * *T_co_after).inverse();  // world, j+2 -> j+1
+    const SE3 T_co_j = cam_j->second.inverse() * W.inverse() * cam_next->second * T_co_next;
+    T_start = T_co_j * T_co_next.inverse();
+  } else {
+    starts.clear();
+  }
+  const ObjectAlignResult r = alignObjectPhotometric(at_j->left, at_next->left, at_next->right, rig, region, region_disp,
+                                                     T_static, T_start, ObjectAlignOptions{}, {}, starts);
+  // (as trackByPixels: a third of its region's samples must fit it better than the static world)
+  if (!r.ok || r.pixels < ObjectAlignOptions{}.min_pixels || 3 * r.pixels < r.pixels + r.dropped_static) return false;
+  const SE3 T = r.T_prev_cur * T_co_next;
+  if (!T.matrix().allFinite() || T.translation().z() <= 0 ||
+      ((cam_j->second * T).translation() - (cam_next->second * T_co_next).translation()).norm() > params_.max_jump_m)
+    return false;
+  *T_co = T;
+  // the step after's pixels carried into frame j with the motion found, for the step before
+  std::vector<cv::Point2f> pts;
+  std::vector<float> disp;
+  for (std::size_t k = 0; k < pts_next->size(); ++k) {
+    const double d = (*disp_next)[k];
+    if (!(d > 0)) continue;
+    const double z = rig.bf() / d;
+    const Eigen::Vector3d p(((*pts_next)[k].x - rig.cx) * z / rig.fx, ((*pts_next)[k].y - rig.cy) * z / rig.fy, z);
+    Eigen::Vector3d uvr;
+    if (!projectStereoUvr(rig, r.T_prev_cur * p, &uvr) || uvr.x() < 0 || uvr.y() < 0 || uvr.x() > rig.width - 1 ||
+        uvr.y() > rig.height - 1)
+      continue;
+    pts.emplace_back(static_cast<float>(uvr.x()), static_cast<float>(uvr.y()));
+    disp.push_back(static_cast<float>(uvr.x() - uvr.z()));
+  }
+  *pts_next = std::move(pts);
+  *disp_next = std::move(disp);
+  return true;
 }
 
 void ObjectTracker::refineEarlierPhotometric(std::uint64_t j, const StereoRig& rig, const std::vector<cv::Point2f>& pts_next,

@@ -497,7 +497,7 @@ void ObjectTracker::refinePhotometric(ObjectState* obj, const TrackedFrame& fram
   stereoPoints(frame, feats, &pts, &disp);
   if (pts.size() < 5) return;
   const std::optional<ObjectAlignResult> r = alignPixels(*obj, frame, pts, disp, T_co_prev, T_co_prev * obj->T_co.inverse(), rig);
-  if (!r) return;
+  if (!r || !r->ok) return;
   const SE3 T_co = r->T_prev_cur.inverse() * T_co_prev;
   if ((T_co.translation() - obj->T_co.translation()).norm() > params_.max_jump_m) return;
   obj->T_co = T_co;
@@ -522,7 +522,7 @@ bool ObjectTracker::trackByPixels(ObjectState* obj, const TrackedFrame& frame, c
   // Its region (the points' box and disparity range) holds some of the floor and background
   // too: on the dev sequences an object tracked so keeps 35-90 % of the samples, a region
   // that has slid onto the background under 30 %. A third is the line.
-  if (!r || r->pixels < ObjectAlignOptions{}.min_pixels || 3 * r->pixels < r->pixels + r->dropped_static) return false;
+  if (!r || !r->ok || r->pixels < ObjectAlignOptions{}.min_pixels || 3 * r->pixels < r->pixels + r->dropped_static) return false;
   const SE3 T_co = r->T_prev_cur.inverse() * T_co_prev;
   if ((T_co.translation() - T_co_pred.translation()).norm() > params_.max_jump_m) return false;
   obj->T_co = T_co;
@@ -557,7 +557,7 @@ std::optional<ObjectAlignResult> ObjectTracker::alignPixels(const ObjectState& o
   }
   const ObjectAlignResult r = alignObjectPhotometric(prev->left, frame.left_gray, frame.right_gray, rig, pts, disp,
                                                      T_static, T_start, ObjectAlignOptions{}, views, other_starts);
-  if (!r.ok) return std::nullopt;
+  if (!r.ok && r.pixels == 0) return std::nullopt;  // (it did not run: too few points or pixels)
   return r;
 }
 

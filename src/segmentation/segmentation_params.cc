@@ -57,6 +57,7 @@ Status SegmentationParams::load(const cv::FileNode& node) {
   r.readInt("coast_frames", &coast_frames);
   r.readInt("persist_max_gap", &persist_max_gap);
   r.readInt("persist_pixel_age", &persist_pixel_age);
+  r.readBool("backfill_by_pixels", &backfill_by_pixels);
   r.readDouble("persist_min_motion_m", &persist_min_motion_m);
   r.readDouble("persist_min_turn_deg", &persist_min_turn_deg);
   r.readInt("backfill_frames", &backfill_frames);

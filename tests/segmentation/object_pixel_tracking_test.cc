@@ -21,10 +21,11 @@ namespace {
 struct BoxScene : test::BoxScene {
   std::vector<Eigen::Vector3d> box_points, wall_points;  // object frame; world (= camera) frame
 
-  BoxScene() {
+  explicit BoxScene(double half_size = 0.2, std::size_t n_box_points = 240) {
+    half = Eigen::Vector3d::Constant(half_size);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1, 1);
-    while (box_points.size() < 240) {  // on the faces
+    while (box_points.size() < n_box_points) {  // on the faces
       Eigen::Vector3d p(u(rng), u(rng), u(rng));
       const int axis = static_cast<int>(rng() % 3);
       p[axis] = p[axis] < 0 ? -1 : 1;
@@ -32,13 +33,15 @@ struct BoxScene : test::BoxScene {
     }
     for (int i = 0; i < 150; ++i) wall_points.emplace_back(1.6 * u(rng), 1.2 * u(rng), wall_z);
   }
-  // T_camera_object at frame f: 3 cm/frame to the right up to frame stop_at, then still, turning
-  // 5 deg/frame about its vertical axis all the time.
-  int stop_at = 1000;
+  // T_camera_object at frame f: at rest up to frame start_at, then 3 cm/frame to the right up to
+  // frame stop_at, then still, turning 5 deg/frame about its vertical axis from start_at on.
+  int start_at = 0, stop_at = 1000;
+  int track_life = 0;  // > 0: the box's feature tracks are new every this many frames
   SE3 boxPose(int f) const {
+    const int moving = std::max(0, f - start_at), driving = std::clamp(f, start_at, std::max(start_at, stop_at)) - start_at;
     SE3 T = SE3::Identity();
-    T.linear() = Eigen::AngleAxisd((20.0 + 5.0 * f) * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(-0.35 + 0.03 * std::min(f, stop_at), 0.05, 2.0);
+    T.linear() = Eigen::AngleAxisd((20.0 + 5.0 * moving) * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(-0.35 + 0.03 * driving, 0.05, 2.0);
     return T;
   }
   // The frame: images always; features of the wall, and of the box's visible points when
@@ -51,8 +54,17 @@ struct BoxScene : test::BoxScene {
     fr.state = f == 0 ? TrackingState::kInit : TrackingState::kOk;
     fr.is_keyframe = f % 3 == 0;
     const SE3 T_co = boxPose(f);
+    // (with a camera's noise, 2 grey levels: on exact renders a start can be exactly right)
+    cv::RNG grey_noise(static_cast<std::uint64_t>(f + 77));
     fr.left_gray = render(T_co, 0);
     fr.right_gray = render(T_co, rig.baseline);
+    for (cv::Mat* m : {&fr.left_gray, &fr.right_gray}) {
+      cv::Mat n(m->size(), CV_16S), g;
+      grey_noise.fill(n, cv::RNG::NORMAL, 0, 2);
+      m->convertTo(g, CV_16S);
+      g += n;
+      g.convertTo(*m, CV_8U);
+    }
     std::map<long, Feature> cur;
     std::mt19937 rng(static_cast<std::uint32_t>(f + 1));
     std::normal_distribution<double> noise(0, 0.2);
@@ -86,7 +98,9 @@ struct BoxScene : test::BoxScene {
       for (std::size_t i = 0; i < box_points.size(); ++i) {
         const Eigen::Vector3d pc = T_co * box_points[i];
         const auto t = test::hitBox(T_oc.translation(), T_oc.linear() * (pc / pc.z()), -half, half);
-        if (t && std::abs(*t - pc.z()) < 0.005) add(1000 + static_cast<long>(i), pc);  // the face it is on is in view
+        const long epoch = track_life > 0 ? (f + static_cast<long>(i)) / track_life : 0;  // (staggered)
+        if (t && std::abs(*t - pc.z()) < 0.005)  // the face it is on is in view
+          add(1000 + static_cast<long>(i) + 100000 * epoch, pc);
       }
     for (const auto& [id, ft] : cur) fr.features.push_back(ft);
     *prev = std::move(cur);
@@ -98,14 +112,15 @@ struct Tracked {
   std::map<int, SE3> poses;  // frame -> T_world_object of the object first reported
 };
 
-Tracked run(const BoxScene& s, const SegmentationParams& sp, int n_frames, int featureless_from) {
+// The box has features in frames [features_from, featureless_from).
+Tracked run(const BoxScene& s, const SegmentationParams& sp, int n_frames, int featureless_from, int features_from = 0) {
   MotionSegmenter seg(sp);
   ObjectTracker tracker(sp);
   std::map<long, Feature> prev;
   Tracked out;
   int id = -1;
   for (int f = 0; f < n_frames; ++f) {
-    const TrackedFrame fr = s.frame(f, f < featureless_from, &prev);
+    const TrackedFrame fr = s.frame(f, f >= features_from && f < featureless_from, &prev);
     const SegmentationResult sr = seg.segment(fr, s.rig);
     const ObjectFrameResult r = tracker.update(fr, sr, s.rig);
     for (const ObjectObservation& o : r.objects) {
@@ -148,6 +163,38 @@ TEST(ObjectPixelTracking, AnObjectWithoutFeaturesIsTrackedByItsPixels) {
   const Tracked off = run(s, sp, n, featureless_from);
   ASSERT_TRUE(off.poses.count(a));
   EXPECT_FALSE(off.poses.count(featureless_from + 4));
+}
+
+// The box stands still for 10 frames, then drives and turns; its feature tracks last 3 frames
+// (a turning object's tracks are short). Once it is found, its poses before are recovered by
+// its pixels, back beyond its tracks to where it stood (the at-rest start of the alignment).
+TEST(ObjectPixelTracking, PosesBeforeItsTracksAreRecoveredByPixels) {
+  const int n = 30;
+  BoxScene s;
+  s.start_at = 10;
+  s.track_life = 3;
+  SegmentationParams sp;
+  sp.disparity_weight = 0;
+  sp.backfill_by_pixels = true;
+  const Tracked on = run(s, sp, n, n);
+  ASSERT_FALSE(on.poses.empty());
+  const int first = on.poses.begin()->first;
+  EXPECT_LE(first, 5) << "poses reach back to frame " << first;
+  // (against its pose a frame after it set off: the turn it makes after is another matter)
+  const int a = s.start_at + 1;
+  ASSERT_TRUE(on.poses.count(a));
+  const Eigen::Vector3d c = on.poses.at(a).translation();
+  for (const auto& [f, T] : on.poses) {
+    if (f > a) break;
+    const SE3 est = T * on.poses.at(a).inverse(), gt = s.boxPose(f) * s.boxPose(a).inverse();
+    EXPECT_LT((est * c - gt * c).norm(), 0.01) << "frame " << f;
+    EXPECT_LT(Eigen::AngleAxisd(est.linear() * gt.linear().transpose()).angle() * 180.0 / M_PI, 1.0) << "frame " << f;
+  }
+  // without it they reach back only as far as its tracks
+  sp.backfill_by_pixels = false;
+  const Tracked off = run(s, sp, n, n);
+  ASSERT_FALSE(off.poses.empty());
+  EXPECT_GT(off.poses.begin()->first, first + 2);
 }
 
 }  // namespace

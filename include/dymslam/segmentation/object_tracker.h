@@ -139,7 +139,8 @@ class ObjectTracker {
   bool trackByPixels(ObjectState* obj, const TrackedFrame& frame, const SE3& T_co_pred, const SE3& T_co_prev,
                      const StereoRig& rig) const;
   // Direct alignment of the region of the given image points and disparities, from T_co_prev
-  // (the pose in the frame before) and T_start (motion current -> previous camera frame).
+  // (the pose in the frame before) and T_start (motion current -> previous camera frame);
+  // nullopt when it could not run (its ok: whether the refinement moved from the start).
   std::optional<ObjectAlignResult> alignPixels(const ObjectState& obj, const TrackedFrame& frame,
                                                const std::vector<cv::Point2f>& pts, const std::vector<float>& disp,
                                                const SE3& T_co_prev, const SE3& T_start, const StereoRig& rig,
@@ -189,6 +190,13 @@ class ObjectTracker {
   std::vector<std::pair<std::uint64_t, SE3>> earlierPoses(const ObjectState& obj, const TrackedFrame& frame,
                                                           const std::vector<int>& feats, const StereoRig& rig,
                                                           std::optional<std::uint64_t> last_seen) const;
+  // One step back by the object's pixels (backfill_by_pixels): its pose *T_co in frame j from its
+  // pose in j + 1 (and in j + 2, for the constant-velocity start; else at rest), aligning its
+  // pixels in j + 1 (pts/disp_next, with its stored points placed there) onto frame j, from
+  // both starts. pts/disp_next: carried into frame j afterwards.
+  bool earlierPoseByPixels(const ObjectState& obj, std::uint64_t j, const SE3& T_co_next,
+                           const std::optional<SE3>& T_co_after, const StereoRig& rig,
+                           std::vector<cv::Point2f>* pts_next, std::vector<float>* disp_next, SE3* T_co) const;
   // A recovered earlier pose *T_co of frame j refined by direct alignment of the object's pixels
   // in frame j + 1 (its points there pts_next, disp_next; its pose there T_co_next) onto frame j.
   void refineEarlierPhotometric(std::uint64_t j, const StereoRig& rig, const std::vector<cv::Point2f>& pts_next,

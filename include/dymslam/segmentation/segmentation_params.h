@@ -109,6 +109,11 @@ struct SegmentationParams {
   // not explain most of them: turning in place or stopped, its tracks break or fit the
   // ego-motion (0: off).
   int persist_pixel_age = 30;
+  // Back-fill (backfill_frames) goes on back by the object's pixels where its tracks give out,
+  // as persist_pixel_age tracks it forward. Off: it trades pose accuracy for frames (six seeds:
+  // dev_loop's spinning object tracked 0.89 -> 0.99, dev_corridor's crossing object 0.96 -> 1.00,
+  // but position RMSE +0.3 to +1.5 cm on three objects and 3 more other ids on dev_loop).
+  bool backfill_by_pixels = false;
   // An object not seen, in the frames just after it was (at most this many), gets its
   // constant-velocity pose when it moved steadily before (0: off).
   int coast_frames = 2;
