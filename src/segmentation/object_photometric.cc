@@ -61,6 +61,18 @@ void stereoPoints(const TrackedFrame& frame, const std::vector<int>& feats, std:
   }
 }
 
+void seedPoints(const std::vector<Eigen::Vector3d>& uvz, double bf, std::vector<cv::Point2f>* points,
+                std::vector<float>* disparities) {
+  for (const Eigen::Vector3d& q : uvz) {
+    points->emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    disparities->push_back(static_cast<float>(bf / q.z()));
+  }
+}
+
+bool alignmentHoldsObject(const ObjectAlignResult& r, const ObjectAlignOptions& opt) {
+  return r.ok && r.pixels >= opt.min_pixels && 3 * r.pixels >= r.pixels + r.dropped_static;
+}
+
 ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat& cur_gray, const cv::Mat& cur_right,
                                          const StereoRig& rig, const std::vector<cv::Point2f>& points,
                                          const std::vector<float>& disparities, const SE3& T_static_prev_cur,

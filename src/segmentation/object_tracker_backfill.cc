@@ -213,27 +213,22 @@ bool ObjectTracker::earlierPoseByPixels(const ObjectState& obj, std::uint64_t j,
   // its motion) and its stored points placed there
   std::vector<cv::Point2f> region = *pts_next;
   std::vector<float> region_disp = *disp_next;
-  for (const Eigen::Vector3d& q : pointSeeds(obj, T_co_next, obj.last_seen, rig)) {
-    region.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
-    region_disp.push_back(static_cast<float>(rig.bf() / q.z()));
-  }
+  seedPoints(pointSeeds(obj, T_co_next, obj.last_seen, rig), rig.bf(), &region, &region_disp);
   if (static_cast<int>(region.size()) < params_.persist_min_features) return false;
   const SE3 T_static = cam_j->second.inverse() * cam_next->second;  // frame j+1 -> frame j, static world
-  // starts: at rest in the world, and on (backwards) at its motion between j + 2 and j + 1
-  std::vector<SE3> starts{T_static};
+  // starts: on (backwards) at its motion between j + 2 and j + 1 where known, and at rest
   SE3 T_start = T_static;
+  std::vector<SE3> starts;
   const auto cam_after = camera_poses_.find(j + 2);
   if (T_co_after && cam_after != camera_poses_.end()) {
     const SE3 W = (cam_next->second * T_co_next) * (cam_after->second * *T_co_after).inverse();  // world, j+2 -> j+1
     const SE3 T_co_j = cam_j->second.inverse() * W.inverse() * cam_next->second * T_co_next;
     T_start = T_co_j * T_co_next.inverse();
-  } else {
-    starts.clear();
+    starts.push_back(T_static);
   }
   const ObjectAlignResult r = alignObjectPhotometric(at_j->left, at_next->left, at_next->right, rig, region, region_disp,
                                                      T_static, T_start, ObjectAlignOptions{}, {}, starts);
-  // (as trackByPixels: a third of its region's samples must fit it better than the static world)
-  if (!r.ok || r.pixels < ObjectAlignOptions{}.min_pixels || 3 * r.pixels < r.pixels + r.dropped_static) return false;
+  if (!alignmentHoldsObject(r)) return false;
   const SE3 T = r.T_prev_cur * T_co_next;
   if (!T.matrix().allFinite() || T.translation().z() <= 0 ||
       ((cam_j->second * T).translation() - (cam_next->second * T_co_next).translation()).norm() > params_.max_jump_m)

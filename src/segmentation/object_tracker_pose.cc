@@ -509,20 +509,14 @@ bool ObjectTracker::trackByPixels(ObjectState* obj, const TrackedFrame& frame, c
                                   const StereoRig& rig) const {
   std::vector<cv::Point2f> pts;
   std::vector<float> disp;
-  for (const Eigen::Vector3d& q : pointSeeds(*obj, T_co_pred, frame.index, rig)) {
-    pts.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
-    disp.push_back(static_cast<float>(rig.bf() / q.z()));
-  }
+  seedPoints(pointSeeds(*obj, T_co_pred, frame.index, rig), rig.bf(), &pts, &disp);
   if (static_cast<int>(pts.size()) < params_.persist_min_features) return false;
   const auto cam_prev = camera_poses_.find(prev_index_);
   if (cam_prev == camera_poses_.end()) return false;
   const SE3 T_rest = cam_prev->second.inverse() * frame.T_world_camera;  // at rest: it moves as the static world
   const std::optional<ObjectAlignResult> r =
       alignPixels(*obj, frame, pts, disp, T_co_prev, T_co_prev * T_co_pred.inverse(), rig, {T_rest});
-  // Its region (the points' box and disparity range) holds some of the floor and background
-  // too: on the dev sequences an object tracked so keeps 35-90 % of the samples, a region
-  // that has slid onto the background under 30 %. A third is the line.
-  if (!r || !r->ok || r->pixels < ObjectAlignOptions{}.min_pixels || 3 * r->pixels < r->pixels + r->dropped_static) return false;
+  if (!r || !alignmentHoldsObject(*r)) return false;
   const SE3 T_co = r->T_prev_cur.inverse() * T_co_prev;
   if ((T_co.translation() - T_co_pred.translation()).norm() > params_.max_jump_m) return false;
   obj->T_co = T_co;

@@ -54,6 +54,11 @@ struct AlignView {
 void stereoPoints(const TrackedFrame& frame, const std::vector<int>& feats, std::vector<cv::Point2f>* points,
                   std::vector<float>* disparities);
 
+// Image points and disparities of (u, v, depth) triples (e.g. an object's stored points placed in
+// a frame), appended to points/disparities; bf: the rig's focal length times baseline.
+void seedPoints(const std::vector<Eigen::Vector3d>& uvz, double bf, std::vector<cv::Point2f>* points,
+                std::vector<float>* disparities);
+
 // prev_gray, cur_gray, cur_right: CV_8UC1 rectified images of the rig. points/disparities: the
 // object's features in the current left image. T_static_prev_cur: the static world's motion
 // (T_prevcam_world * T_world_curcam); T_start: the object's motion to refine. other_starts:
@@ -65,5 +70,11 @@ ObjectAlignResult alignObjectPhotometric(const cv::Mat& prev_gray, const cv::Mat
                                          const SE3& T_start, const ObjectAlignOptions& opt = {},
                                          const std::vector<AlignView>& views = {},
                                          const std::vector<SE3>& other_starts = {});
+
+// Whether an alignment holds an object tracked by its pixels alone: it refined, enough samples
+// are left, and the static world explains at most two thirds of them. The region (the points'
+// box and disparity range) holds floor and background too: on the dev sequences an object
+// tracked so keeps 35-90 % of the samples, a region slid onto the background under 30 %.
+bool alignmentHoldsObject(const ObjectAlignResult& r, const ObjectAlignOptions& opt = {});
 
 }  // namespace dymslam
